@@ -1,0 +1,1 @@
+"""Math shared by several sb3-pgx algorithms (one concept per module)."""

@@ -1,0 +1,395 @@
+"""Phasic Policy Gradient (PPG)."""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
+from torch.nn import functional as F
+
+from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
+from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
+from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
+
+SelfPPG = TypeVar("SelfPPG", bound="PPG")
+
+
+def _check_int(name: str, value: Any, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
+    if value < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value}")
+
+
+class PPG(PPO):
+    """
+    Phasic Policy Gradient (PPG).
+
+    Paper: Cobbe, Hilton, Klimov, Schulman, "Phasic Policy Gradient", ICML 2021, https://arxiv.org/abs/2009.04416
+    (Algorithm 1; seed 001 of this project applies it to LunarLander).
+
+    PPG alternates two phases. The *policy phase* runs ``n_policy_iterations`` (N_pi) ordinary PPO
+    iterations, except that the clipped policy objective is optimised for ``n_epochs`` (E_pi) epochs and
+    the value loss for ``n_value_epochs`` (E_V) epochs over the same minibatches; each rollout's
+    (observation, value target) pairs go into an auxiliary buffer. The *auxiliary phase* then snapshots
+    the policy on every buffered state and, for ``n_aux_epochs`` (E_aux) epochs, minimises
+
+        L_joint = MSE(V_aux(s), V_targ) + beta_clone * KL(pi_old(.|s) ‖ pi(.|s))   (policy network)
+        L_value = MSE(V(s), V_targ)                                               (value network)
+
+    with its own Adam optimiser. Environment steps are only taken in the policy phase, so the auxiliary
+    phase never advances ``num_timesteps``.
+
+    With ``arch="shared"``, ``n_epochs == n_value_epochs`` and ``n_aux_epochs=0`` PPG is exactly SB3's PPO.
+
+    :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, or a ``PPGPolicy`` subclass)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: Learning rate of the policy phase, a constant or a schedule of the remaining
+        progress (from 1 to 0)
+    :param n_steps: Steps to run per environment per update (rollout size is ``n_steps * n_envs``)
+    :param batch_size: Minibatch size of the policy phase
+    :param n_epochs: E_pi, epochs over each rollout for the clipped policy objective (PPO's ``n_epochs``)
+    :param gamma: Discount factor
+    :param gae_lambda: Bias/variance trade-off of the Generalized Advantage Estimator
+    :param clip_range: Clipping parameter of the surrogate, a constant or a schedule
+    :param clip_range_vf: Clipping parameter of the value function (policy phase), ``None`` for no clipping;
+        as in PPO it depends on the reward scale
+    :param normalize_advantage: Whether to normalise the advantages in each minibatch
+    :param ent_coef: Entropy coefficient of the policy phase
+    :param vf_coef: Value-loss coefficient in the policy phase (matters when the loss terms share parameters)
+    :param max_grad_norm: Maximum norm for gradient clipping (both phases)
+    :param use_sde: Whether to use generalized State Dependent Exploration (gSDE)
+    :param sde_sample_freq: Sample a new noise matrix every n steps when using gSDE (-1: only at rollout start)
+    :param rollout_buffer_class: Rollout buffer class to use (``None``: chosen automatically)
+    :param rollout_buffer_kwargs: Keyword arguments for the rollout buffer
+    :param target_kl: Stop the *policy* epochs of an iteration early when the approximate KL exceeds
+        ``1.5 * target_kl`` (as PPO's early stopping); the remaining value epochs still run. ``None``: off
+    :param n_policy_iterations: N_pi, policy-phase iterations (rollouts) between auxiliary phases
+    :param n_value_epochs: E_V, epochs over each rollout for the value loss in the policy phase
+    :param n_aux_epochs: E_aux, epochs over the auxiliary buffer per auxiliary phase (0 disables the phase)
+    :param beta_clone: Weight of the behaviour-cloning KL that keeps the policy still during the auxiliary phase
+    :param aux_batch_size: Minibatch size of the auxiliary phase (``None``: ``batch_size``)
+    :param aux_learning_rate: Learning rate of the auxiliary-phase Adam, constant or schedule
+        (``None``: ``learning_rate``)
+    :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (shared features extractor)
+        or ``"detach"`` (shared features, value stream detached); see :mod:`sb3_pgx.ppg.policies`
+    :param stats_window_size: Window size for the rollout logging (episodes)
+    :param tensorboard_log: The log location for tensorboard (if None, no logging)
+    :param policy_kwargs: Additional arguments passed to the policy on creation
+    :param verbose: Verbosity level: 0 no output, 1 info, 2 debug
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
+        "MultiInputPolicy": MultiInputPolicy,
+    }
+    policy: PPGPolicy
+
+    def __init__(
+        self,
+        policy: str | type[PPGPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 3e-4,
+        n_steps: int = 2048,
+        batch_size: int = 64,
+        n_epochs: int = 4,
+        gamma: float = 0.99,
+        gae_lambda: float = 0.95,
+        clip_range: float | Schedule = 0.2,
+        clip_range_vf: float | Schedule | None = None,
+        normalize_advantage: bool = True,
+        ent_coef: float = 0.0,
+        vf_coef: float = 0.5,
+        max_grad_norm: float = 0.5,
+        use_sde: bool = False,
+        sde_sample_freq: int = -1,
+        rollout_buffer_class: type | None = None,
+        rollout_buffer_kwargs: dict[str, Any] | None = None,
+        target_kl: float | None = None,
+        n_policy_iterations: int = 8,
+        n_value_epochs: int = 4,
+        n_aux_epochs: int = 6,
+        beta_clone: float = 1.0,
+        aux_batch_size: int | None = None,
+        aux_learning_rate: float | Schedule | None = None,
+        arch: str = "dual",
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        _check_int("n_steps", n_steps, 1)
+        _check_int("batch_size", batch_size, 1)
+        _check_int("n_epochs", n_epochs, 0)
+        _check_int("n_value_epochs", n_value_epochs, 0)
+        _check_int("n_aux_epochs", n_aux_epochs, 0)
+        _check_int("n_policy_iterations", n_policy_iterations, 1)
+        if aux_batch_size is not None:
+            _check_int("aux_batch_size", aux_batch_size, 1)
+        if normalize_advantage and batch_size < 2:
+            raise ValueError("batch_size must be > 1 when normalize_advantage=True (advantages are normalised per minibatch)")
+        if not float(beta_clone) >= 0:
+            raise ValueError(f"beta_clone must be >= 0, got {beta_clone}")
+        if arch not in ARCHITECTURES:
+            raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
+        if isinstance(clip_range, (float, int)) and clip_range <= 0:
+            raise ValueError(f"clip_range must be > 0, got {clip_range}")
+        if isinstance(clip_range_vf, (float, int)) and clip_range_vf <= 0:
+            raise ValueError(f"clip_range_vf must be > 0 or None, got {clip_range_vf}")
+        if target_kl is not None and target_kl <= 0:
+            raise ValueError(f"target_kl must be > 0 or None, got {target_kl}")
+        for name, value in (("learning_rate", learning_rate), ("aux_learning_rate", aux_learning_rate)):
+            if isinstance(value, (float, int)) and value <= 0:
+                raise ValueError(f"{name} must be > 0, got {value}")
+
+        policy_kwargs = dict(policy_kwargs or {})
+        if policy_kwargs.setdefault("arch", arch) != arch:
+            raise ValueError(f"arch={arch!r} contradicts policy_kwargs['arch']={policy_kwargs['arch']!r}")
+
+        self.n_policy_iterations = n_policy_iterations
+        self.n_value_epochs = n_value_epochs
+        self.n_aux_epochs = n_aux_epochs
+        self.beta_clone = float(beta_clone)
+        self.aux_batch_size = batch_size if aux_batch_size is None else aux_batch_size
+        self.aux_learning_rate = learning_rate if aux_learning_rate is None else aux_learning_rate
+        self.arch = arch
+        # Phase bookkeeping (saved with the model)
+        self._phase_iteration = 0
+        self._n_aux_phases = 0
+
+        with warnings.catch_warnings():
+            # PPO's advice on truncated minibatches also applies, but is emitted below with our wording
+            warnings.filterwarnings("ignore", message="You have specified a mini-batch size")
+            super().__init__(
+                policy,
+                env,
+                learning_rate=learning_rate,
+                n_steps=n_steps,
+                batch_size=batch_size,
+                n_epochs=n_epochs,
+                gamma=gamma,
+                gae_lambda=gae_lambda,
+                clip_range=clip_range,
+                clip_range_vf=clip_range_vf,
+                normalize_advantage=normalize_advantage,
+                ent_coef=ent_coef,
+                vf_coef=vf_coef,
+                max_grad_norm=max_grad_norm,
+                use_sde=use_sde,
+                sde_sample_freq=sde_sample_freq,
+                rollout_buffer_class=rollout_buffer_class,
+                rollout_buffer_kwargs=rollout_buffer_kwargs,
+                target_kl=target_kl,
+                stats_window_size=stats_window_size,
+                tensorboard_log=tensorboard_log,
+                policy_kwargs=policy_kwargs,
+                verbose=verbose,
+                seed=seed,
+                device=device,
+                _init_setup_model=False,
+            )
+        if self.env is not None:
+            rollout_size = self.n_steps * self.env.num_envs
+            if batch_size > rollout_size:
+                raise ValueError(
+                    f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {rollout_size})"
+                )
+            if self.aux_batch_size > rollout_size * n_policy_iterations:
+                raise ValueError(
+                    f"aux_batch_size={self.aux_batch_size} is larger than the auxiliary buffer "
+                    f"(n_policy_iterations * n_steps * n_envs = {rollout_size * n_policy_iterations})"
+                )
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self.aux_lr_schedule = FloatSchedule(self.aux_learning_rate)
+        self.aux_optimizer = th.optim.Adam(self.policy.parameters(), lr=self.aux_lr_schedule(1), eps=1e-5)
+        self.aux_buffer = AuxiliaryBuffer(device=self.device)
+
+    def train(self) -> None:
+        """One policy-phase iteration on the current rollout; every N_pi-th call ends with an auxiliary phase."""
+        self.policy.set_training_mode(True)
+        self._train_policy_phase()
+        self._phase_iteration += 1
+        if self.n_aux_epochs > 0:
+            self.aux_buffer.add(self.rollout_buffer)
+        if self._phase_iteration >= self.n_policy_iterations:
+            if self.n_aux_epochs > 0 and len(self.aux_buffer) > 0:
+                self._train_aux_phase()
+            self.aux_buffer.reset()
+            self._phase_iteration = 0
+        self.logger.record("train/phase_iteration", self._phase_iteration)
+
+    # ------------------------------------------------------------------ policy phase
+    def _train_policy_phase(self) -> None:
+        """PPO's update with separate epoch counts for the policy (E_pi) and value (E_V) losses."""
+        self._update_learning_rate(self.policy.optimizer)
+        clip_range = self.clip_range(self._current_progress_remaining)  # type: ignore[operator]
+        clip_range_vf = None
+        if self.clip_range_vf is not None:
+            clip_range_vf = self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
+
+        entropy_losses, pg_losses, value_losses, clip_fractions, approx_kl_divs = [], [], [], [], []
+        train_policy = True
+        loss = th.zeros(())
+        for epoch in range(max(self.n_epochs, self.n_value_epochs)):
+            train_policy = train_policy and epoch < self.n_epochs
+            train_value = epoch < self.n_value_epochs
+            for rollout_data in self.rollout_buffer.get(self.batch_size):
+                actions = rollout_data.actions
+                if isinstance(self.action_space, spaces.Discrete):
+                    actions = rollout_data.actions.long().flatten()
+                values, log_prob, entropy = self.policy.evaluate_actions(rollout_data.observations, actions)
+                values = values.flatten()
+                loss = th.zeros((), device=self.device)
+
+                if train_policy:
+                    advantages = rollout_data.advantages
+                    if self.normalize_advantage and len(advantages) > 1:
+                        advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                    log_ratio = log_prob - rollout_data.old_log_prob
+                    ratio = th.exp(log_ratio)
+                    policy_loss = -th.min(
+                        advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)
+                    ).mean()
+                    entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
+                    with th.no_grad():
+                        approx_kl_div = th.mean((ratio - 1) - log_ratio).item()
+                    pg_losses.append(policy_loss.item())
+                    entropy_losses.append(entropy_loss.item())
+                    clip_fractions.append(th.mean((th.abs(ratio - 1) > clip_range).float()).item())
+                    approx_kl_divs.append(approx_kl_div)
+                    if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
+                        # PPO's early stopping, applied to the policy epochs only
+                        train_policy = False
+                        if self.verbose >= 1:
+                            print(f"Early stopping of the policy epochs at epoch {epoch}: approx kl {approx_kl_div:.3f}")
+                        if not train_value:
+                            break
+                    else:
+                        loss = loss + policy_loss + self.ent_coef * entropy_loss
+
+                if train_value:
+                    if clip_range_vf is None:
+                        values_pred = values
+                    else:
+                        values_pred = rollout_data.old_values + th.clamp(
+                            values - rollout_data.old_values, -clip_range_vf, clip_range_vf
+                        )
+                    value_loss = F.mse_loss(rollout_data.returns, values_pred)
+                    value_losses.append(value_loss.item())
+                    loss = loss + self.vf_coef * value_loss
+
+                if loss.requires_grad:
+                    self._optimizer_step(self.policy.optimizer, loss)
+            self._n_updates += 1
+            if not train_policy and epoch + 1 >= self.n_value_epochs:
+                break
+
+        explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
+        self._record_mean("train/entropy_loss", entropy_losses)
+        self._record_mean("train/policy_gradient_loss", pg_losses)
+        self._record_mean("train/value_loss", value_losses)
+        self._record_mean("train/approx_kl", approx_kl_divs)
+        self._record_mean("train/clip_fraction", clip_fractions)
+        self.logger.record("train/loss", loss.item())
+        self.logger.record("train/explained_variance", explained_var)
+        if hasattr(self.policy, "log_std"):
+            self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/clip_range", clip_range)
+        if clip_range_vf is not None:
+            self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    # ------------------------------------------------------------------ auxiliary phase
+    @th.no_grad()
+    def _snapshot_policy(self) -> DistributionSnapshot:
+        """pi_old(.|s) for every state of the auxiliary buffer, taken after the policy phase."""
+        chunks = [
+            DistributionSnapshot.of(self.policy.get_distribution(batch.observations))
+            for batch in self.aux_buffer.get(max(self.aux_batch_size, 1024), shuffle=False)
+        ]
+        return DistributionSnapshot.cat(chunks)
+
+    def _train_aux_phase(self) -> None:
+        """E_aux epochs of L_joint (policy network) + L_value (value network) over the auxiliary buffer."""
+        update_learning_rate(self.aux_optimizer, self.aux_lr_schedule(self._current_progress_remaining))
+        old_policy = self._snapshot_policy()
+        aux_value_losses, clone_kls, value_losses = [], [], []
+        for _ in range(self.n_aux_epochs):
+            for batch in self.aux_buffer.get(self.aux_batch_size):
+                distribution, values, aux_values = self.policy.forward_aux(batch.observations)
+                aux_value_loss = F.mse_loss(aux_values.flatten(), batch.returns)
+                clone_kl = kl_divergence(old_policy[th.as_tensor(batch.indices)], distribution).mean()
+                value_loss = F.mse_loss(values.flatten(), batch.returns)
+                self._optimizer_step(self.aux_optimizer, aux_value_loss + self.beta_clone * clone_kl + value_loss)
+                aux_value_losses.append(aux_value_loss.item())
+                clone_kls.append(clone_kl.item())
+                value_losses.append(value_loss.item())
+        self._n_aux_phases += 1
+        self._record_mean("train/aux_value_loss", aux_value_losses)
+        self._record_mean("train/clone_kl", clone_kls)
+        self._record_mean("train/aux_phase_value_loss", value_losses)
+        self.logger.record("train/n_aux_phases", self._n_aux_phases)
+
+    # ------------------------------------------------------------------ helpers
+    def _optimizer_step(self, optimizer: th.optim.Optimizer, loss: th.Tensor) -> None:
+        """Gradient step with clipping; a non-finite loss or gradient skips the step (weights untouched)."""
+        optimizer.zero_grad()
+        if not th.isfinite(loss):
+            warnings.warn(f"{type(self).__name__}: non-finite loss, update skipped")
+            return
+        loss.backward()
+        grad_norm = th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+        if not th.isfinite(grad_norm):
+            optimizer.zero_grad()
+            warnings.warn(f"{type(self).__name__}: non-finite gradient, update skipped")
+            return
+        optimizer.step()
+
+    def _record_mean(self, key: str, values: list[float]) -> None:
+        if values:
+            self.logger.record(key, float(np.mean(values)))
+
+    def _excluded_save_params(self) -> list[str]:
+        # The auxiliary buffer holds raw observations of up to N_pi rollouts; like SB3's rollout buffer it is
+        # not saved. After loading, the current phase continues with the rollouts collected from then on.
+        return [*super()._excluded_save_params(), "aux_buffer", "aux_lr_schedule"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, torch_vars = super()._get_torch_save_params()
+        return [*state_dicts, "aux_optimizer"], torch_vars
+
+    def learn(
+        self: SelfPPG,
+        total_timesteps: int,
+        callback: Any = None,
+        log_interval: int = 1,
+        tb_log_name: str = "PPG",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfPPG:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )

@@ -1,0 +1,48 @@
+"""Registration of sb3-pgx algorithms into rl-zoo3's registries.
+
+rl-zoo3 looks algorithms up in plain dictionaries (``rl_zoo3.ALGOS`` and, for tuning,
+``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``/``HYPERPARAMS_CONVERTER``) when its ``train()``
+and ``enjoy()`` run, so adding our keys before calling them is all that is needed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+import sb3_pgx
+
+#: rl-zoo3 key -> algorithm class, for every algorithm this package adds.
+ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
+    "ppg": sb3_pgx.PPG,
+}
+
+
+def register_algorithms() -> None:
+    """Add our algorithms to rl-zoo3's ``ALGOS`` registry (idempotent)."""
+    import rl_zoo3
+    import rl_zoo3.utils
+
+    for key, algo_class in ZOO_ALGOS.items():
+        rl_zoo3.ALGOS[key] = algo_class
+        rl_zoo3.utils.ALGOS[key] = algo_class
+
+
+def hyperparams_dir() -> Path:
+    """Folder holding the bundled zoo-format hyperparameter files.
+
+    Inside an installed wheel they live in ``sb3_pgx/hyperparams``; in a source checkout (or an editable
+    install) they are the top-level ``hyperparams/`` folder of the repository.
+    """
+    package_dir = Path(sb3_pgx.__file__).resolve().parent
+    installed = package_dir / "hyperparams"
+    if any(installed.glob("*.yml")):
+        return installed
+    return package_dir.parent / "hyperparams"
+
+
+def bundled_hyperparams(algo: str) -> Path | None:
+    """Path of our ``hyperparams/<algo>.yml`` if we ship one, else ``None``."""
+    path = hyperparams_dir() / f"{algo}.yml"
+    return path if path.is_file() else None
