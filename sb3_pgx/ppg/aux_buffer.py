@@ -71,6 +71,11 @@ class AuxiliaryBuffer:
             # keep a single consolidated copy
             self._observations, self._returns = [self.observations], [self.returns]
 
+    def all_returns(self) -> np.ndarray:
+        """Every stored value target, in storage order."""
+        self._consolidate()
+        return self.returns if self.returns is not None else np.zeros(0, dtype=np.float32)
+
     def reset(self) -> None:
         self._observations, self._returns = [], []
         self.observations, self.returns = None, None

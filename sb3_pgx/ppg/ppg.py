@@ -78,6 +78,10 @@ class PPG(PPO):
     :param aux_batch_size: Minibatch size of the auxiliary phase (``None``: ``batch_size``)
     :param aux_learning_rate: Learning rate of the auxiliary-phase Adam, constant or schedule
         (``None``: ``learning_rate``)
+    :param normalize_aux_targets: Train the auxiliary value head on value targets standardised over the
+        auxiliary buffer. This keeps the auxiliary loss O(1) whatever the reward scale, so ``beta_clone`` means
+        the same on LunarLander (returns in the hundreds) as on Procgen (normalised rewards); without it the
+        auxiliary loss swamps the clone KL unless rewards are normalised. The true value head always fits raw targets.
     :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (shared features extractor)
         or ``"detach"`` (shared features, value stream detached); see :mod:`sb3_pgx.ppg.policies`
     :param stats_window_size: Window size for the rollout logging (episodes)
@@ -123,6 +127,7 @@ class PPG(PPO):
         beta_clone: float = 1.0,
         aux_batch_size: int | None = None,
         aux_learning_rate: float | Schedule | None = None,
+        normalize_aux_targets: bool = True,
         arch: str = "dual",
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -166,6 +171,7 @@ class PPG(PPO):
         self.beta_clone = float(beta_clone)
         self.aux_batch_size = batch_size if aux_batch_size is None else aux_batch_size
         self.aux_learning_rate = learning_rate if aux_learning_rate is None else aux_learning_rate
+        self.normalize_aux_targets = normalize_aux_targets
         self.arch = arch
         # Phase bookkeeping (saved with the model)
         self._phase_iteration = 0
@@ -327,15 +333,23 @@ class PPG(PPO):
         ]
         return DistributionSnapshot.cat(chunks)
 
+    def _aux_target_stats(self) -> tuple[float, float]:
+        """Mean and std used to standardise the auxiliary head's targets (0 and 1 when disabled)."""
+        if not self.normalize_aux_targets:
+            return 0.0, 1.0
+        returns = self.aux_buffer.all_returns()
+        return float(returns.mean()), float(returns.std()) + 1e-8
+
     def _train_aux_phase(self) -> None:
         """E_aux epochs of L_joint (policy network) + L_value (value network) over the auxiliary buffer."""
         update_learning_rate(self.aux_optimizer, self.aux_lr_schedule(self._current_progress_remaining))
         old_policy = self._snapshot_policy()
+        aux_mean, aux_std = self._aux_target_stats()
         aux_value_losses, clone_kls, value_losses = [], [], []
         for _ in range(self.n_aux_epochs):
             for batch in self.aux_buffer.get(self.aux_batch_size):
                 distribution, values, aux_values = self.policy.forward_aux(batch.observations)
-                aux_value_loss = F.mse_loss(aux_values.flatten(), batch.returns)
+                aux_value_loss = F.mse_loss(aux_values.flatten(), (batch.returns - aux_mean) / aux_std)
                 clone_kl = kl_divergence(old_policy[th.as_tensor(batch.indices)], distribution).mean()
                 value_loss = F.mse_loss(values.flatten(), batch.returns)
                 self._optimizer_step(self.aux_optimizer, aux_value_loss + self.beta_clone * clone_kl + value_loss)

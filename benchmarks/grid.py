@@ -1,0 +1,152 @@
+"""On-disk layout of a benchmark grid, shared by ``run.py`` (which writes it) and ``report.py`` (which reads it).
+
+A grid ``NAME`` lives in ``<logs>/<NAME>/``::
+
+    grid.json                       one entry per invocation of run.py (argv, date, requested runs)
+    <algo>_<env>_s<seed>/           one folder per run, passed to the zoo as ``-f``
+        run.json                    what is being run: algo, env, seed, budget, exact command, start time
+        train.log                   stdout + stderr of the training subprocess
+        done.json                   written only when the run finished completely (run.py skips these)
+        failed.json                 written when the run failed or was interrupted (run.py restarts these)
+        <algo>/<env>_1/             rl-zoo3's experiment folder: evaluations.npz, *.monitor.csv, model, config
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+GRID_FILE = "grid.json"
+RUN_FILE = "run.json"
+DONE_FILE = "done.json"
+FAILED_FILE = "failed.json"
+LOG_FILE = "train.log"
+
+
+@dataclass(frozen=True, order=True)
+class RunSpec:
+    """One cell of the grid: an algorithm trained on an environment with a seed."""
+
+    algo: str
+    env: str
+    seed: int
+
+    @property
+    def run_id(self) -> str:
+        """Folder name of the run (``/`` in namespaced env ids such as ``ALE/Pong-v5`` becomes ``-``)."""
+        return f"{self.algo}_{self.env.replace('/', '-')}_s{self.seed}"
+
+    def label(self) -> str:
+        return f"{self.algo} {self.env} s{self.seed}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunSpec:
+        return cls(algo=str(data["algo"]), env=str(data["env"]), seed=int(data["seed"]))
+
+
+def grid_dir(logs: Path, name: str) -> Path:
+    return logs / name
+
+
+def run_dir(logs: Path, name: str, spec: RunSpec) -> Path:
+    return grid_dir(logs, name) / spec.run_id
+
+
+def read_json(path: Path) -> dict[str, Any] | None:
+    """Content of a JSON file, or ``None`` when it is missing or unreadable (e.g. half written)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    """Write ``data`` atomically (temporary file + rename), so readers never see a partial file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+def run_status(folder: Path) -> str:
+    """``done``, ``failed``, ``incomplete`` (started, not finished: running or killed) or ``missing``."""
+    if (folder / DONE_FILE).is_file():
+        return "done"
+    if (folder / FAILED_FILE).is_file():
+        return "failed"
+    if folder.is_dir():
+        return "incomplete"
+    return "missing"
+
+
+def experiment_dir(folder: Path, algo: str) -> Path | None:
+    """rl-zoo3's experiment folder ``<folder>/<algo>/<env>_<id>`` (the newest one if several), if it exists."""
+    candidates = [path for path in (folder / algo).glob("*_[0-9]*") if path.is_dir()]
+    return max(candidates, key=lambda path: path.stat().st_mtime) if candidates else None
+
+
+def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(timesteps, mean return per evaluation)`` from ``evaluations.npz`` (empty arrays when absent)."""
+    empty = (np.zeros(0, dtype=np.int64), np.zeros(0))
+    if exp_dir is None:
+        return empty
+    try:
+        with np.load(exp_dir / "evaluations.npz") as data:
+            timesteps = np.asarray(data["timesteps"], dtype=np.int64)
+            results = np.asarray(data["results"], dtype=float)
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return empty
+    if results.ndim != 2 or len(results) != len(timesteps):
+        return empty
+    return timesteps, results.mean(axis=1)
+
+
+class _ZooConfigLoader(yaml.SafeLoader):
+    """Safe YAML loader that also reads the ``OrderedDict`` tag rl-zoo3 writes into ``config.yml``."""
+
+
+def _construct_ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
+    pairs = loader.construct_sequence(node.value[0], deep=True) if isinstance(node, yaml.SequenceNode) else []
+    return {key: value for key, value in pairs}
+
+
+_ZooConfigLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _construct_ordered_dict)
+
+
+def read_zoo_yaml(exp_dir: Path | None, filename: str) -> dict[str, Any]:
+    """A YAML file rl-zoo3 saved in ``<exp_dir>/<env>/``: ``config.yml`` (hyperparameters used; its
+    ``n_timesteps`` is the file's value, not ``-n``) or ``args.yml`` (parsed command line)."""
+    if exp_dir is None:
+        return {}
+    for path in exp_dir.glob(f"*/{filename}"):
+        try:
+            data = yaml.load(path.read_text(), Loader=_ZooConfigLoader)  # a SafeLoader subclass
+        except (OSError, yaml.YAMLError):
+            continue
+        if isinstance(data, dict):
+            return data
+    return {}
+
+
+def trained_timesteps(exp_dir: Path | None) -> int | None:
+    """``num_timesteps`` stored in the final model zip saved by the zoo (``None`` if there is no model)."""
+    if exp_dir is None:
+        return None
+    for path in exp_dir.glob("*.zip"):
+        if path.name.startswith(("best_model", "rl_model")):
+            continue
+        try:
+            with zipfile.ZipFile(path) as archive:
+                return int(json.loads(archive.read("data"))["num_timesteps"])
+        except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+            continue
+    return None

@@ -1,0 +1,442 @@
+"""Summarise a benchmark grid run by ``run.py``: a markdown table per env and PNG learning curves.
+
+Example::
+
+    python benchmarks/report.py --name lunar --reference ppo --threshold LunarLander-v3=200
+
+writes ``benchmarks/results/lunar.md`` and ``benchmarks/results/lunar_<env>.png``. Runs that have not finished (still
+running, failed, interrupted, not started) are listed as incomplete and left out of the statistics and curves.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import grid
+import matplotlib
+import numpy as np
+from grid import RunSpec
+
+matplotlib.use("Agg")  # before pyplot is imported (in plot_env): no display needed
+
+BENCHMARKS_DIR = Path(__file__).resolve().parent
+
+#: Return thresholds for the "steps to threshold" column, used when ``--threshold`` does not give one.
+#: Classic control and Box2D: Gymnasium's own ``reward_threshold`` ("solved"), except Pendulum-v1 which has none
+#: (-200 is the usual "swings up and balances" level). MuJoCo: Gymnasium's thresholds (e.g. Hopper 3800) are rarely
+#: reached within a 1M-step budget, so we use levels a well-tuned PPO reaches within ~1M steps instead. Envs not listed
+#: fall back to Gymnasium's ``reward_threshold`` when the env registers one.
+DEFAULT_THRESHOLDS: dict[str, float] = {
+    "CartPole-v1": 475.0,
+    "Acrobot-v1": -100.0,
+    "MountainCar-v0": -110.0,
+    "MountainCarContinuous-v0": 90.0,
+    "Pendulum-v1": -200.0,
+    "LunarLander-v3": 200.0,
+    "LunarLanderContinuous-v3": 200.0,
+    "BipedalWalker-v3": 300.0,
+    **{f"Hopper-v{v}": 2500.0 for v in (4, 5)},
+    **{f"Walker2d-v{v}": 3000.0 for v in (4, 5)},
+    **{f"HalfCheetah-v{v}": 3000.0 for v in (4, 5)},
+    **{f"Ant-v{v}": 3000.0 for v in (4, 5)},
+    **{f"InvertedPendulum-v{v}": 950.0 for v in (4, 5)},
+    **{f"InvertedDoublePendulum-v{v}": 9100.0 for v in (4, 5)},
+}
+
+
+@dataclass
+class RunResult:
+    """One run of the grid and its deterministic evaluation curve (mean return of each evaluation)."""
+
+    spec: RunSpec
+    status: str  # done / failed / incomplete / missing, see grid.run_status
+    record: dict[str, Any]  # done.json, else failed.json, else run.json (empty when missing)
+    timesteps: np.ndarray
+    returns: np.ndarray
+
+    @property
+    def complete(self) -> bool:
+        return self.status == "done" and len(self.returns) > 0
+
+    def final(self) -> float:
+        return float(self.returns[-1])
+
+    def last_mean(self, n: int = 3) -> float:
+        return float(np.mean(self.returns[-n:]))
+
+    def steps_to(self, threshold: float | None) -> int | None:
+        """First evaluation timestep at which the mean evaluation return is >= ``threshold``."""
+        if threshold is None:
+            return None
+        reached = np.flatnonzero(self.returns >= threshold)
+        return int(self.timesteps[reached[0]]) if len(reached) else None
+
+    def describe_incomplete(self) -> str:
+        problem = self.record.get("problem") or ""
+        text = {"failed": f"failed: {problem}", "incomplete": "running or interrupted", "missing": "not started"}.get(
+            self.status, f"{self.status}, no evaluation"
+        )
+        if len(self.timesteps):
+            text += f"; last eval @ {fmt_steps(self.timesteps[-1])}: {self.returns[-1]:.1f}"
+        return f"{self.spec.algo} s{self.spec.seed} ({text})"
+
+
+@dataclass
+class AlgoSummary:
+    """Statistics over the complete runs (seeds) of one algo on one env."""
+
+    algo: str
+    runs: list[RunResult] = field(default_factory=list)
+    incomplete: list[RunResult] = field(default_factory=list)
+
+    def finals(self) -> np.ndarray:
+        return np.array([run.final() for run in self.runs])
+
+    def last3(self) -> np.ndarray:
+        return np.array([run.last_mean(3) for run in self.runs])
+
+    def steps_to(self, threshold: float | None) -> list[int]:
+        """Steps to threshold of the seeds that reached it."""
+        return [steps for run in self.runs if (steps := run.steps_to(threshold)) is not None]
+
+    def steps_per_second(self) -> float | None:
+        values = [run.record["steps_per_second"] for run in self.runs if run.record.get("steps_per_second")]
+        return float(np.mean(values)) if values else None
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Loading
+
+
+def parse_thresholds(items: Iterable[str]) -> dict[str, float]:
+    """``["LunarLander-v3=200", ...]`` -> ``{"LunarLander-v3": 200.0}``."""
+    thresholds = {}
+    for item in items:
+        env, sep, value = item.rpartition("=")
+        if not sep or not env:
+            raise SystemExit(f"--threshold expects ENV=VALUE, got {item!r}")
+        thresholds[env] = float(value)
+    return thresholds
+
+
+def threshold_for(env: str, overrides: dict[str, float]) -> tuple[float | None, str]:
+    """(threshold, where it comes from) for ``env``."""
+    if env in overrides:
+        return overrides[env], "--threshold"
+    if env in DEFAULT_THRESHOLDS:
+        return DEFAULT_THRESHOLDS[env], "default"
+    try:
+        import gymnasium
+
+        value = gymnasium.spec(env).reward_threshold
+    except Exception:  # unknown / unregistered env: no threshold
+        value = None
+    return (float(value), "Gymnasium reward_threshold") if value is not None else (None, "none")
+
+
+def discover_runs(folder: Path) -> list[RunSpec]:
+    """Runs requested by any ``run.py`` invocation (``grid.json``) plus any run folder found on disk."""
+    specs: list[RunSpec] = []
+    for invocation in (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", []):
+        specs += [RunSpec.from_dict(run) for run in invocation.get("runs", [])]
+    for run_file in sorted(folder.glob(f"*/{grid.RUN_FILE}")):
+        record = grid.read_json(run_file)
+        if record:
+            specs.append(RunSpec.from_dict(record))
+    return list(dict.fromkeys(specs))
+
+
+def load_run(folder: Path, spec: RunSpec) -> RunResult:
+    run_folder = folder / spec.run_id
+    status = grid.run_status(run_folder)
+    record = {}
+    for name in (grid.DONE_FILE, grid.FAILED_FILE, grid.RUN_FILE):
+        record = grid.read_json(run_folder / name) or {}
+        if record:
+            break
+    timesteps, returns = grid.load_evaluations(grid.experiment_dir(run_folder, spec.algo))
+    return RunResult(spec=spec, status=status, record=record, timesteps=timesteps, returns=returns)
+
+
+def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:
+    """env -> algo -> summary; envs in order of appearance, the reference algo first."""
+    table: dict[str, dict[str, AlgoSummary]] = {}
+    for run in runs:
+        summary = table.setdefault(run.spec.env, {}).setdefault(run.spec.algo, AlgoSummary(run.spec.algo))
+        (summary.runs if run.complete else summary.incomplete).append(run)
+    for env, algos in table.items():
+        table[env] = dict(sorted(algos.items(), key=lambda item: item[0] != reference))
+    return table
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Formatting
+
+
+def fmt_steps(steps: float) -> str:
+    """``950``, ``412k``, ``1.25M``."""
+    if steps >= 1e6:
+        return f"{steps / 1e6:.3g}M"
+    if steps >= 1e3:
+        return f"{steps / 1e3:.3g}k"
+    return f"{steps:.0f}"
+
+
+def fmt_mean_std(values: np.ndarray) -> str:
+    return f"{values.mean():.1f} ± {values.std():.1f}" if len(values) else "—"
+
+
+def fmt_ratio(value: float | None, reference: float | None) -> str:
+    return f"{value / reference:.2f}x" if value is not None and reference else "—"
+
+
+def fmt_return_vs(value: np.ndarray, reference: np.ndarray) -> str:
+    """Ratio of mean final returns; the difference when the reference is <= 0 (a ratio would mislead)."""
+    if not len(value) or not len(reference):
+        return "—"
+    if reference.mean() > 0:
+        return f"{value.mean() / reference.mean():.2f}x"
+    return f"Δ {value.mean() - reference.mean():+.1f}"
+
+
+def fmt_seeds(summary: AlgoSummary) -> str:
+    return f"{len(summary.runs)}" + (f" (+{len(summary.incomplete)} incomplete)" if summary.incomplete else "")
+
+
+def fmt_steps_to(summary: AlgoSummary, threshold: float | None) -> str:
+    if threshold is None or not summary.runs:
+        return "—"
+    steps = summary.steps_to(threshold)
+    mean = fmt_steps(float(np.mean(steps))) if steps else "not reached"
+    return f"{mean} ({len(steps)}/{len(summary.runs)})"
+
+
+def mean_or_none(values: list[int]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Curves
+
+
+def align_curves(runs: list[RunResult]) -> tuple[np.ndarray, np.ndarray]:
+    """Evaluation curves of ``runs`` on common timesteps: (timesteps, returns of shape (n_runs, n_timesteps)).
+
+    Runs of one algo normally share their evaluation timesteps; otherwise the curves are linearly interpolated on the
+    union of timesteps, up to the end of the shortest run.
+    """
+    end = min(run.timesteps[-1] for run in runs)
+    steps = np.unique(np.concatenate([run.timesteps[run.timesteps <= end] for run in runs]))
+    return steps, np.stack([np.interp(steps, run.timesteps, run.returns) for run in runs])
+
+
+def plot_env(env: str, summaries: dict[str, AlgoSummary], threshold: float | None, title: str, path: Path) -> bool:
+    """Mean ± std (over seeds) of the evaluation return vs timesteps, one line per algo; False if nothing to plot."""
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
+
+    with_runs = [summary for summary in summaries.values() if summary.runs]
+    if not with_runs:
+        return False
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for summary in with_runs:
+        steps, curves = align_curves(summary.runs)
+        mean, std = curves.mean(axis=0), curves.std(axis=0)
+        (line,) = ax.plot(steps, mean, label=f"{summary.algo} ({len(summary.runs)} seeds)")
+        ax.fill_between(steps, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
+    if threshold is not None:
+        ax.axhline(threshold, color="grey", linestyle="--", linewidth=1, label=f"threshold {threshold:g}")
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: fmt_steps(x) if x > 0 else "0"))
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("evaluation return (deterministic)")
+    ax.set_title(f"{title}: mean ± std over seeds")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Markdown
+
+
+def env_table(summaries: dict[str, AlgoSummary], reference: str, threshold: float | None) -> list[str]:
+    """The markdown table of one env: one row per algo, ratios against ``reference``."""
+    thr = f"{threshold:g}" if threshold is not None else "threshold"
+    header = [
+        "algo",
+        "seeds",
+        "final eval return",
+        "mean of last 3 evals",
+        f"steps to ≥ {thr}",
+        "steps/s",
+        f"final vs {reference}",
+        f"steps to {thr} vs {reference}",
+        f"steps/s vs {reference}",
+    ]
+    lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
+    ref = summaries.get(reference)
+    for summary in summaries.values():
+        sps = summary.steps_per_second()
+        if summary.algo == reference:
+            ratios = ["(ref)"] * 3
+        elif ref is None:
+            ratios = ["—"] * 3
+        else:
+            ratios = [
+                fmt_return_vs(summary.finals(), ref.finals()),
+                fmt_ratio(mean_or_none(summary.steps_to(threshold)), mean_or_none(ref.steps_to(threshold))),
+                fmt_ratio(sps, ref.steps_per_second()),
+            ]
+        cells = [
+            summary.algo,
+            fmt_seeds(summary),
+            fmt_mean_std(summary.finals()),
+            fmt_mean_std(summary.last3()),
+            fmt_steps_to(summary, threshold),
+            f"{sps:.0f}" if sps is not None else "—",
+            *ratios,
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def describe_budget(runs: list[RunResult]) -> list[str]:
+    """Bullet points on budget, evaluation protocol, seeds, hyperparameter files and dates."""
+    done = [run for run in runs if run.complete]
+    records = [run.record for run in done] or [run.record for run in runs]  # settings of unfinished runs if need be
+
+    def values(key: str) -> str:
+        found = sorted({str(record.get(key)) for record in records if record.get(key) is not None}, key=_natural)
+        return ", ".join(found) if found else "?"
+
+    budget = values("n_timesteps") if done else values("n_timesteps_requested")
+    lines = [
+        f"- Budget: {budget} environment steps per run "
+        f"({len(done)} complete runs of {len(runs)}; seeds {', '.join(sorted({str(r.spec.seed) for r in runs}))}).",
+        f"- Evaluation: every {values('effective_eval_freq')} steps (`--eval-freq {values('eval_freq')}`), "
+        f"{values('eval_episodes')} episodes, deterministic actions (rl-zoo3's EvalCallback).",
+    ]
+    files = sorted({f"{r.spec.algo}: `{r.record.get('hyperparams_file') or 'rl-zoo3 default'}`" for r in done})
+    if files:
+        lines.append(f"- Hyperparameter files: {'; '.join(files)}.")
+    started = sorted(record["started_at"] for record in records if record.get("started_at"))
+    finished = sorted(record["finished_at"] for record in records if record.get("finished_at"))
+    if started and finished:
+        lines.append(f"- Runs trained between {started[0]} and {finished[-1]}.")
+    return lines
+
+
+def _natural(text: str) -> tuple[int, float | str]:
+    """Sort key putting numbers (in numeric order) before other strings."""
+    try:
+        return 0, float(text)
+    except ValueError:
+        return 1, text
+
+
+def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
+    invocations = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
+    lines = ["## Commands", ""]
+    if invocations:
+        lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
+        lines += [f"{inv['command']}  # {inv.get('date', '')}, cwd {inv.get('cwd', '?')}" for inv in invocations]
+        lines += ["```", ""]
+        machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
+        jobs = sorted({str(inv.get("jobs")) for inv in invocations})
+        lines += [f"Machine: {'; '.join(machines) or '?'}; parallel runs (`--jobs`): {', '.join(jobs)}.", ""]
+    commands = [run.record["command"] for run in runs if run.complete and run.record.get("command")]
+    if commands:
+        lines += ["<details><summary>Training command of every run</summary>", "", "```sh", *commands, "```", "</details>", ""]
+    return lines
+
+
+NOTES = """## How to read the tables
+
+- Each evaluation is the mean return of the evaluation episodes with deterministic actions; *final* is the last
+  evaluation of each run, *mean of last 3 evals* averages its last three evaluations. Both are then given as
+  mean ± std over seeds (std with ddof=0). Only complete runs count; incomplete ones are listed under the table.
+- *Steps to ≥ T*: first evaluation timestep at which a run's evaluation return is ≥ T, averaged over the seeds that
+  reached it, followed by (seeds that reached it / complete seeds).
+- *steps/s*: training budget / wall-clock seconds of the whole training subprocess (startup and evaluation episodes
+  included), averaged over seeds; runs executed `--jobs` at a time on the same machine.
+- Ratios are algo / reference: for the final return > 1 is better (shown as a difference Δ when the reference return
+  is ≤ 0, where a ratio would mislead); for steps to threshold < 1 is faster (means over the seeds that reached it,
+  so compare the counts too); for steps/s > 1 is faster.
+"""
+
+
+def render_markdown(
+    name: str,
+    folder: Path,
+    runs: list[RunResult],
+    table: dict[str, dict[str, AlgoSummary]],
+    thresholds: dict[str, tuple[float | None, str]],
+    plots: dict[str, str],
+    reference: str,
+) -> str:
+    date = datetime.now().astimezone().isoformat(timespec="seconds")
+    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{folder}`.", "", *describe_budget(runs), ""]
+    lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
+    for env, summaries in table.items():
+        threshold, source = thresholds[env]
+        lines += [f"## {env}", ""]
+        lines += [f"Threshold: {threshold:g} ({source})." if threshold is not None else "No threshold for this env.", ""]
+        lines += [*env_table(summaries, reference, threshold), ""]
+        incomplete = [run.describe_incomplete() for summary in summaries.values() for run in summary.incomplete]
+        if incomplete:
+            lines += [f"Incomplete runs (not counted): {'; '.join(incomplete)}.", ""]
+        if env in plots:
+            lines += [f"![{env} learning curves]({plots[env]})", ""]
+    lines += describe_commands(folder, runs)
+    lines.append(NOTES)
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description="Markdown table + learning-curve PNGs for a grid run by run.py.")
+    parser.add_argument("--name", required=True, help="grid name (as given to run.py)")
+    parser.add_argument("--reference", default="ppo", help="algo the ratios are computed against")
+    parser.add_argument("--threshold", nargs="+", action="extend", default=[], metavar="ENV=VALUE")
+    parser.add_argument("--logs", type=Path, default=BENCHMARKS_DIR / "logs")
+    parser.add_argument("--out", type=Path, default=BENCHMARKS_DIR / "results")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    folder = grid.grid_dir(args.logs.resolve(), args.name)
+    specs = discover_runs(folder)
+    if not specs:
+        print(f"no runs found in {folder}", file=sys.stderr)
+        return 1
+    runs = [load_run(folder, spec) for spec in specs]
+    table = summarize(runs, args.reference)
+    overrides = parse_thresholds(args.threshold)
+    thresholds = {env: threshold_for(env, overrides) for env in table}
+    args.out.mkdir(parents=True, exist_ok=True)
+    plots = {}
+    for env, summaries in table.items():
+        png = f"{args.name}_{env.replace('/', '-')}.png"
+        if plot_env(env, summaries, thresholds[env][0], f"{env} ({args.name})", args.out / png):
+            plots[env] = png
+    markdown_path = args.out / f"{args.name}.md"
+    markdown_path.write_text(render_markdown(args.name, folder, runs, table, thresholds, plots, args.reference))
+    n_complete = sum(run.complete for run in runs)
+    print(f"{markdown_path}: {n_complete}/{len(runs)} complete runs, {len(plots)} plot(s) in {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,404 @@
+"""Run a benchmark grid: every (algo, env, seed) is one ``python -m sb3_pgx train`` subprocess.
+
+Example::
+
+    python benchmarks/run.py --name lunar --algos ppg ppo --envs LunarLander-v3 --seeds 0 1 2 \\
+        --n-timesteps 1000000 --eval-freq 25000 --eval-episodes 10 --jobs 2 -- --device cpu
+
+Everything after ``--`` is passed to every ``train`` command unchanged (e.g. ``--n-eval-envs 5``, ``-params n_envs:8``).
+
+Notes on what rl-zoo3 does with the flags we pass (rl_zoo3 2.x, ``exp_manager.py``):
+
+* ``--eval-freq F`` is in *total* environment steps: the zoo divides it by ``n_envs`` (``max(F // n_envs, 1)``) before
+  giving it to SB3's ``EvalCallback``, which counts vectorised ``step()`` calls. So we pass ``F`` unchanged and the
+  evaluations happen every ``(F // n_envs) * n_envs`` steps (exactly ``F`` when ``n_envs`` divides it).
+* Evaluation is deterministic except on Atari and MiniGrid envs, uses ``--n-eval-envs`` envs (default 1) and
+  ``--eval-episodes`` episodes, and is saved to ``<exp>/evaluations.npz`` (``timesteps`` = total env steps).
+* Training envs are wrapped in ``Monitor`` writing ``<exp>/<rank>.monitor.csv`` (one file per training env).
+* The zoo catches ``KeyboardInterrupt`` during ``learn()`` and saves the model with exit code 0, so a run is only
+  marked done when the saved model really holds ``n_timesteps`` steps. Subprocesses are started in their own session
+  so that Ctrl-C reaches only this runner, which then stops them with SIGTERM.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import IO, Any
+
+import grid
+from grid import RunSpec
+
+DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
+#: Seconds given to an interrupted training subprocess to exit after SIGTERM before SIGKILL.
+KILL_GRACE = 10.0
+
+
+@dataclass
+class ActiveRun:
+    """A training subprocess started by this runner."""
+
+    spec: RunSpec
+    folder: Path
+    command: list[str]
+    process: subprocess.Popen
+    log: IO[bytes]
+    started_at: str
+    started: float = field(default_factory=time.monotonic)
+
+
+def now_iso() -> str:
+    return datetime.now().astimezone().isoformat(timespec="seconds")
+
+
+def fmt_duration(seconds: float) -> str:
+    """``42s``, ``3m05s``, ``2h07m``."""
+    seconds = round(seconds)
+    if seconds < 60:
+        return f"{seconds}s"
+    if seconds < 3600:
+        return f"{seconds // 60}m{seconds % 60:02d}s"
+    return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m"
+
+
+def log(message: str) -> None:
+    print(f"[{datetime.now():%H:%M:%S}] {message}", flush=True)
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Command line
+
+
+def split_extra_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """Split ``argv`` at the first ``--``: (runner arguments, extra arguments for every zoo ``train``)."""
+    if "--" in argv:
+        index = argv.index("--")
+        return argv[:index], argv[index + 1 :]
+    return argv, []
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    own, extra = split_extra_args(argv)
+    parser = argparse.ArgumentParser(
+        description="Run an (algos x envs x seeds) grid of `python -m sb3_pgx train` subprocesses (resumable).",
+        epilog="Arguments after `--` are appended to every train command.",
+    )
+    parser.add_argument("--name", required=True, help="grid name: runs go to <logs>/<name>/")
+    parser.add_argument("--algos", nargs="+", required=True, help="zoo algorithm keys, e.g. ppg ppo")
+    parser.add_argument("--envs", nargs="+", required=True, help="Gymnasium env ids")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
+    parser.add_argument(
+        "--n-timesteps", type=int, default=None, help="training budget per run (default: the hyperparameter file's)"
+    )
+    parser.add_argument("--eval-freq", type=int, default=25000, help="evaluate every this many *total* env steps")
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--jobs", type=int, default=2, help="runs executed in parallel")
+    parser.add_argument("--threads", type=int, default=1, help="torch (and OpenMP/MKL) threads per run; <=0: default")
+    parser.add_argument("--logs", type=Path, default=DEFAULT_LOGS)
+    parser.add_argument("--status-every", type=float, default=300.0, help="seconds between progress reports (0: never)")
+    parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    args = parser.parse_args(own)
+    if args.jobs < 1:
+        parser.error("--jobs must be >= 1")
+    args.logs = args.logs.resolve()
+    return args, extra
+
+
+def grid_specs(algos: list[str], envs: list[str], seeds: list[int]) -> list[RunSpec]:
+    """All runs, seed-major: the first seed of every (env, algo) pair runs first, so early results cover all pairs."""
+    specs = [RunSpec(algo, env, seed) for seed in seeds for env in envs for algo in algos]
+    return list(dict.fromkeys(specs))  # drop duplicates, keep order
+
+
+def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: list[str]) -> list[str]:
+    """The zoo ``train`` command of one run (no ``-P``: no progress bar in a log file)."""
+    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", spec.algo, "--env", spec.env]
+    command += ["--seed", str(spec.seed), "-f", str(folder)]
+    if args.n_timesteps is not None:
+        command += ["-n", str(args.n_timesteps)]
+    command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
+    command += ["--num-threads", str(args.threads)]
+    return command + extra
+
+
+def child_environment(threads: int) -> dict[str, str]:
+    """Environment of a training subprocess: also cap OpenMP/MKL threads so parallel jobs do not oversubscribe."""
+    env = dict(os.environ)
+    if threads > 0:
+        for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            env.setdefault(variable, str(threads))
+    return env
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# One run
+
+
+def start_run(spec: RunSpec, args: argparse.Namespace, extra: list[str]) -> ActiveRun:
+    """Clean the run folder, record ``run.json`` and start the training subprocess."""
+    folder = grid.run_dir(args.logs, args.name, spec)
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    command = train_command(spec, folder, args, extra)
+    started_at = now_iso()
+    grid.write_json(folder / grid.RUN_FILE, run_record(spec, command, started_at, args, extra))
+    log_file = (folder / grid.LOG_FILE).open("wb")
+    process = subprocess.Popen(
+        command,
+        stdout=log_file,
+        stderr=subprocess.STDOUT,
+        stdin=subprocess.DEVNULL,
+        env=child_environment(args.threads),
+        start_new_session=True,  # Ctrl-C in the terminal goes to the runner only (see module docstring)
+    )
+    return ActiveRun(spec=spec, folder=folder, command=command, process=process, log=log_file, started_at=started_at)
+
+
+def run_record(spec: RunSpec, command: list[str], started_at: str, args: argparse.Namespace, extra: list[str]) -> dict:
+    """What is run (written to ``run.json`` at start; also the first keys of ``done.json``/``failed.json``)."""
+    return {
+        **spec.to_dict(),
+        "run_id": spec.run_id,
+        "n_timesteps_requested": args.n_timesteps,
+        "eval_freq": args.eval_freq,
+        "eval_episodes": args.eval_episodes,
+        "threads": args.threads,
+        "extra_args": extra,
+        "command": shlex.join(command),
+        "argv": command,
+        "started_at": started_at,
+    }
+
+
+def completion_problem(exit_code: int, n_timesteps: int | None, trained: int | None, n_evals: int, eval_freq: int) -> str:
+    """Why a finished subprocess does not count as a complete run ('' when it does)."""
+    if exit_code != 0:
+        return f"exit code {exit_code}"
+    if trained is None:
+        return "no saved model"
+    if n_timesteps is not None and trained < n_timesteps:
+        return f"trained {trained} of {n_timesteps} steps (interrupted?)"
+    if 0 < eval_freq <= trained and n_evals == 0:
+        return "no evaluations.npz"
+    return ""
+
+
+def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extra: list[str], interrupted: bool) -> dict:
+    """Write ``done.json`` (complete run) or ``failed.json`` and return the record."""
+    wall = time.monotonic() - active.started
+    active.log.close()
+    exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
+    config = grid.read_zoo_yaml(exp_dir, "config.yml")
+    zoo_args = grid.read_zoo_yaml(exp_dir, "args.yml")
+    n_timesteps = args.n_timesteps if args.n_timesteps is not None else _as_int(config.get("n_timesteps"))
+    n_envs = _as_int(config.get("n_envs", 1))
+    trained = grid.trained_timesteps(exp_dir)
+    timesteps, returns = grid.load_evaluations(exp_dir)
+    problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
+    problem = "interrupted" if interrupted else problem
+    record = {
+        **run_record(active.spec, active.command, active.started_at, args, extra),
+        "status": "failed" if problem else "done",
+        "problem": problem,
+        "exit_code": exit_code,
+        "n_timesteps": n_timesteps,
+        "trained_timesteps": trained,
+        "wall_seconds": round(wall, 3),
+        "steps_per_second": round(n_timesteps / wall, 2) if n_timesteps else None,
+        "n_envs": n_envs,
+        "effective_eval_freq": max(args.eval_freq // n_envs, 1) * n_envs if n_envs and args.eval_freq > 0 else None,
+        "n_evaluations": len(timesteps),
+        "final_eval_return": float(returns[-1]) if len(returns) else None,
+        "hyperparams_file": zoo_args.get("conf_file"),
+        "experiment_dir": str(exp_dir) if exp_dir else None,
+        "finished_at": now_iso(),
+    }
+    if problem:
+        record["log_tail"] = log_tail(active.folder / grid.LOG_FILE)
+    grid.write_json(active.folder / (grid.FAILED_FILE if problem else grid.DONE_FILE), record)
+    return record
+
+
+def log_tail(path: Path, n_lines: int = 10) -> list[str]:
+    """Last lines of a training log (kept in ``failed.json``)."""
+    try:
+        return path.read_text(errors="replace").splitlines()[-n_lines:]
+    except OSError:
+        return []
+
+
+def _as_int(value: Any) -> int | None:
+    try:
+        return int(float(value))
+    except (TypeError, ValueError):
+        return None
+
+
+def stop_process(process: subprocess.Popen) -> int:
+    """SIGTERM the subprocess' process group (it is a session leader), SIGKILL it if it does not exit in time."""
+    for sig, timeout in ((signal.SIGTERM, KILL_GRACE), (signal.SIGKILL, None)):
+        if process.poll() is not None:
+            break
+        try:
+            os.killpg(process.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            continue
+    return process.wait()
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# The grid
+
+
+def latest_eval(active: ActiveRun) -> str:
+    timesteps, returns = grid.load_evaluations(grid.experiment_dir(active.folder, active.spec.algo))
+    return f"last eval @ {timesteps[-1]} steps: {returns[-1]:.1f}" if len(timesteps) else "no evaluation yet"
+
+
+def describe_remaining(queued: list[RunSpec], running: list[ActiveRun], limit: int = 8) -> str:
+    labels = [f"{a.spec.label()} (running)" for a in running] + [spec.label() for spec in queued]
+    if not labels:
+        return "nothing"
+    shown = ", ".join(labels[:limit])
+    return f"{len(labels)}: {shown}" + (f", ... (+{len(labels) - limit})" if len(labels) > limit else "")
+
+
+def report_finished(record: dict, active: ActiveRun, queued: list[RunSpec], running: list[ActiveRun], counts: str) -> None:
+    elapsed = fmt_duration(record["wall_seconds"])
+    if record["status"] == "done":
+        final = record["final_eval_return"]
+        final_text = f", final eval {final:.1f}" if final is not None else ""
+        log(f"done    {active.spec.label()} in {elapsed}, {record['steps_per_second']:.0f} steps/s{final_text} {counts}")
+    else:
+        log(f"FAILED  {active.spec.label()} after {elapsed}: {record['problem']} (see {active.folder / grid.LOG_FILE})")
+    log(f"        remaining {describe_remaining(queued, running)}")
+
+
+def settings_changed(record: dict, args: argparse.Namespace, extra: list[str]) -> list[str]:
+    """Settings of a finished run (its ``done.json``) that differ from this invocation's."""
+    current = {
+        "n_timesteps_requested": args.n_timesteps,
+        "eval_freq": args.eval_freq,
+        "eval_episodes": args.eval_episodes,
+        "extra_args": extra,
+    }
+    return [f"{key} {record.get(key)!r} -> {value!r}" for key, value in current.items() if record.get(key) != value]
+
+
+def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> list[RunSpec]:
+    """The runs without ``done.json``; warn about finished runs whose settings differ from the requested ones."""
+    pending = []
+    for spec in specs:
+        folder = grid.run_dir(args.logs, args.name, spec)
+        if grid.run_status(folder) != "done":
+            pending.append(spec)
+        elif changed := settings_changed(grid.read_json(folder / grid.DONE_FILE) or {}, args, extra):
+            log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {folder} to rerun it")
+    return pending
+
+
+def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> int:
+    """Run every spec not already done, ``args.jobs`` at a time; return the process exit code."""
+    queued = pending_runs(specs, args, extra)
+    n_skipped = len(specs) - len(queued)
+    log(f"grid {args.name!r}: {len(specs)} runs, {n_skipped} done (skipped), {len(queued)} to run, {args.jobs} at once")
+    running: list[ActiveRun] = []
+    n_done = n_failed = 0
+    grid_start = last_status = time.monotonic()
+    try:
+        while queued or running:
+            while queued and len(running) < args.jobs:
+                active = start_run(queued.pop(0), args, extra)
+                running.append(active)
+                log(f"start   {active.spec.label()} -> {active.folder / grid.LOG_FILE}")
+            for active in [a for a in running if a.process.poll() is not None]:
+                running.remove(active)
+                record = finish_run(active, active.process.returncode, args, extra, interrupted=False)
+                n_done += record["status"] == "done"
+                n_failed += record["status"] != "done"
+                total_time = fmt_duration(time.monotonic() - grid_start)
+                counts = f"[{n_skipped + n_done}/{len(specs)} done, {n_failed} failed, {total_time} since start]"
+                report_finished(record, active, queued, running, counts)
+            if args.status_every > 0 and running and time.monotonic() - last_status >= args.status_every:
+                last_status = time.monotonic()
+                for active in running:
+                    elapsed = fmt_duration(time.monotonic() - active.started)
+                    log(f"running {active.spec.label()}: {elapsed}, {latest_eval(active)}")
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        log(f"interrupted: stopping {len(running)} running run(s); they will restart from scratch next time")
+        for active in running:
+            finish_run(active, stop_process(active.process), args, extra, interrupted=True)
+        return 130
+    log(f"grid {args.name!r} finished in {fmt_duration(time.monotonic() - grid_start)}: {n_done} done, {n_failed} failed")
+    return 1 if n_failed else 0
+
+
+def record_invocation(argv: list[str], specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> None:
+    """Append this invocation to ``grid.json`` (the report lists the exact runner commands used)."""
+    folder = grid.grid_dir(args.logs, args.name)
+    folder.mkdir(parents=True, exist_ok=True)
+    data = grid.read_json(folder / grid.GRID_FILE) or {"name": args.name, "invocations": []}
+    data["invocations"].append(
+        {
+            "command": shlex.join(["python", sys.argv[0], *argv]),
+            "cwd": os.getcwd(),
+            "python": sys.executable,
+            "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} CPUs",
+            "date": now_iso(),
+            "runs": [spec.to_dict() for spec in specs],
+            "n_timesteps": args.n_timesteps,
+            "eval_freq": args.eval_freq,
+            "eval_episodes": args.eval_episodes,
+            "jobs": args.jobs,
+            "threads": args.threads,
+            "extra_args": extra,
+        }
+    )
+    grid.write_json(folder / grid.GRID_FILE, data)
+
+
+def dry_run(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> None:
+    for spec in specs:
+        folder = grid.run_dir(args.logs, args.name, spec)
+        status = grid.run_status(folder)
+        prefix = "# skip (done): " if status == "done" else ""
+        command = shlex.join(train_command(spec, folder, args, extra))
+        print(f"{prefix}{command} > {shlex.quote(str(folder / grid.LOG_FILE))} 2>&1")
+
+
+def _raise_keyboard_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args, extra = parse_args(argv)
+    specs = grid_specs(args.algos, args.envs, args.seeds)
+    if args.dry_run:
+        dry_run(specs, args, extra)
+        return 0
+    if args.n_timesteps is not None and 0 < args.n_timesteps < args.eval_freq:
+        log(f"warning: --eval-freq {args.eval_freq} > --n-timesteps {args.n_timesteps}: there will be no evaluation")
+    record_invocation(argv, specs, args, extra)
+    signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)  # `kill <runner>` stops the runs cleanly too
+    return run_grid(specs, args, extra)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

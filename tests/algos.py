@@ -1,0 +1,15 @@
+"""The algorithms under the shared SB3-contract tests, each with a small, fast configuration.
+
+Later issues add their algorithms here; every test in ``test_contract.py`` then covers them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sb3_pgx import PPG
+
+#: name -> (class, keyword arguments for a quick run on the toy environments)
+ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
+    "ppg": (PPG, dict(n_steps=32, batch_size=16, n_epochs=2, n_value_epochs=2, n_policy_iterations=2, n_aux_epochs=2)),
+}

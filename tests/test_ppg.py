@@ -1,0 +1,214 @@
+"""PPG's own behaviour: the phases of Algorithm 1, its losses, its configuration checks, and learning."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from sb3_pgx import PPG
+from sb3_pgx.common.distributions import kl_divergence
+from tests.envs import ACTION_SPACES, ToyEnv
+
+SMALL = dict(n_steps=64, batch_size=32)
+
+
+def cartpole(n_envs: int = 2, seed: int = 0):
+    return make_vec_env("CartPole-v1", n_envs=n_envs, seed=seed)
+
+
+@pytest.mark.parametrize(
+    ("arch", "ppo_policy_kwargs"),
+    [("shared", {}), ("dual", {"share_features_extractor": False})],
+)
+def test_degenerates_to_ppo_parameter_for_parameter(arch, ppo_policy_kwargs):
+    """Without an aux phase and with E_pi == E_V, PPG is PPO (same seed -> same parameters)."""
+    common = dict(n_steps=64, batch_size=32, n_epochs=3, learning_rate=1e-3, ent_coef=0.01, seed=7)
+    # build and train one after the other: both draw from the global (seeded) RNGs
+    ppo = PPO("MlpPolicy", cartpole(seed=7), policy_kwargs=ppo_policy_kwargs, **common)
+    initial_action_weight = ppo.policy.action_net.weight.detach().clone()
+    ppo.learn(64 * 2 * 4)
+    ppg = PPG("MlpPolicy", cartpole(seed=7), arch=arch, n_value_epochs=3, n_aux_epochs=0, **common)
+    ppg.learn(64 * 2 * 4)
+    ppg_params = ppg.policy.state_dict()
+    moved = 0
+    for key, value in ppo.policy.state_dict().items():
+        th.testing.assert_close(ppg_params[key], value, rtol=0, atol=0, msg=key)
+        moved += 1
+    assert moved > 4
+    assert not th.equal(ppo.policy.action_net.weight, initial_action_weight), "PPO did not train"
+
+
+
+def test_aux_phase_runs_every_n_policy_iterations_without_env_steps(monkeypatch):
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=3, n_aux_epochs=1, **SMALL)
+    calls = []
+    original = PPG._train_aux_phase
+
+    def spy(self):
+        calls.append((self.num_timesteps, len(self.aux_buffer), self.aux_buffer.n_rollouts))
+        steps = self.num_timesteps
+        original(self)
+        assert self.num_timesteps == steps
+
+    monkeypatch.setattr(PPG, "_train_aux_phase", spy)
+    rollout = 64 * 2
+    model.learn(7 * rollout)
+    assert model.num_timesteps == 7 * rollout
+    assert calls == [(3 * rollout, 3 * rollout, 3), (6 * rollout, 3 * rollout, 3)]
+    assert model._phase_iteration == 1
+
+
+def test_clone_kl_is_zero_at_first_aux_step():
+    # one aux step over the whole buffer: the logged clone KL is measured before any aux update
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=1, n_aux_epochs=1, aux_batch_size=128, **SMALL)
+    model.learn(128)
+    assert model.logger.name_to_value["train/clone_kl"] == pytest.approx(0.0, abs=1e-7)
+    assert model.logger.name_to_value["train/aux_value_loss"] > 0
+
+
+def _aux_drift(beta_clone: float, action: str) -> float:
+    """KL(policy before aux phase ‖ after) on the buffer states."""
+    env = make_vec_env(lambda: ToyEnv(ACTION_SPACES[action]), n_envs=2, seed=0)
+    model = PPG(
+        "MlpPolicy", env, n_policy_iterations=1, n_aux_epochs=0, beta_clone=beta_clone, aux_learning_rate=3e-4, seed=0,
+        policy_kwargs=dict(ortho_init=False), **SMALL,
+    )
+    model.learn(128)
+    model.n_aux_epochs = 30
+    model.aux_buffer.add(model.rollout_buffer)
+    old = model._snapshot_policy()
+    model._train_aux_phase()
+    obs = next(model.aux_buffer.get(10_000, shuffle=False)).observations
+    with th.no_grad():
+        return kl_divergence(old, model.policy.get_distribution(obs)).mean().item()
+
+
+@pytest.mark.parametrize("action", ["discrete", "box"])
+def test_beta_clone_keeps_policy_through_aux_phase(action):
+    free = _aux_drift(0.0, action)
+    cloned = _aux_drift(1000.0, action)
+    assert free > 1e-5, "without cloning the aux value loss should move the policy"
+    assert cloned < 0.05 * free
+
+
+def test_losses_fall_on_a_fixed_buffer():
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=1, n_aux_epochs=0, learning_rate=1e-3, **SMALL)
+    model.learn(128)
+    logged = model.logger.name_to_value
+    # policy phase on the same rollout, repeatedly
+    value_losses, pg_losses = [], []
+    for _ in range(4):
+        model._train_policy_phase()
+        value_losses.append(logged["train/value_loss"])
+        pg_losses.append(logged["train/policy_gradient_loss"])
+    assert value_losses[-1] < value_losses[0]
+    assert pg_losses[-1] < pg_losses[0]
+    # aux phase on a fixed buffer, repeatedly
+    model.n_aux_epochs = 3
+    model.aux_buffer.add(model.rollout_buffer)
+    aux_losses, aux_value = [], []
+    for _ in range(3):
+        model._train_aux_phase()
+        aux_losses.append(logged["train/aux_value_loss"])
+        aux_value.append(logged["train/aux_phase_value_loss"])
+    assert aux_losses[-1] < aux_losses[0]
+    assert aux_value[-1] < aux_value[0]
+
+
+def test_value_epochs_only_move_value_network_in_dual_arch():
+    model = PPG("MlpPolicy", cartpole(), n_epochs=0, n_value_epochs=2, n_aux_epochs=0, **SMALL)
+    before = {k: v.clone() for k, v in model.policy.state_dict().items()}
+    model.learn(128)
+    after = model.policy.state_dict()
+    changed = {k for k in before if not th.equal(before[k], after[k])}
+    assert changed and all(k.startswith(("value_net", "mlp_extractor.value_net")) for k in changed), changed
+
+
+def test_aux_buffer_keeps_image_dtype():
+    env = make_vec_env(lambda: ToyEnv(ACTION_SPACES["discrete"], "image"), n_envs=2)
+    model = PPG("CnnPolicy", env, n_policy_iterations=2, n_aux_epochs=1, **SMALL)
+    model.learn(128)  # first rollout of a phase of two: stored, no aux phase yet
+    assert model.aux_buffer.n_rollouts == 1
+    assert model.aux_buffer.all_returns().shape == (128,)
+    assert model.aux_buffer.observations.dtype == np.uint8
+
+
+def test_gsde():
+    env = make_vec_env("Pendulum-v1", n_envs=2, seed=0)
+    model = PPG("MlpPolicy", env, use_sde=True, sde_sample_freq=4, n_policy_iterations=2, n_aux_epochs=1, **SMALL)
+    model.learn(256)
+    assert model.logger.name_to_value["train/clone_kl"] >= 0
+    assert all(th.isfinite(p).all() for p in model.policy.parameters())
+
+
+def test_save_load_keeps_aux_optimizer_and_phase(tmp_path):
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=3, n_aux_epochs=1, **SMALL)
+    model.learn(4 * 128)  # one aux phase done, one rollout into the next phase
+    model.save(tmp_path / "ppg.zip")
+    loaded = PPG.load(tmp_path / "ppg.zip", env=cartpole())
+    assert loaded._phase_iteration == 1 and loaded._n_aux_phases == 1
+    saved_state = model.aux_optimizer.state_dict()["state"]
+    loaded_state = loaded.aux_optimizer.state_dict()["state"]
+    assert saved_state.keys() == loaded_state.keys() and len(saved_state) > 0
+    for key in saved_state:
+        th.testing.assert_close(saved_state[key]["exp_avg"], loaded_state[key]["exp_avg"])
+    loaded.learn(2 * 128, reset_num_timesteps=False)
+    assert loaded._n_aux_phases == 2 and loaded._phase_iteration == 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "parameter"),
+    [
+        (dict(n_policy_iterations=0), "n_policy_iterations"),
+        (dict(n_epochs=-1), "n_epochs"),
+        (dict(n_value_epochs=-1), "n_value_epochs"),
+        (dict(n_aux_epochs=-2), "n_aux_epochs"),
+        (dict(beta_clone=-0.1), "beta_clone"),
+        (dict(batch_size=1000), "batch_size"),
+        (dict(aux_batch_size=10_000, n_policy_iterations=2), "aux_batch_size"),
+        (dict(aux_batch_size=0), "aux_batch_size"),
+        (dict(arch="tower"), "arch"),
+        (dict(clip_range=-0.2), "clip_range"),
+        (dict(target_kl=0.0), "target_kl"),
+        (dict(aux_learning_rate=-1.0), "aux_learning_rate"),
+        (dict(arch="dual", policy_kwargs=dict(arch="shared")), "arch"),
+        (dict(policy_kwargs=dict(share_features_extractor=True)), "share_features_extractor"),
+    ],
+)
+def test_bad_configuration_raises(kwargs, parameter):
+    config = {**SMALL, **kwargs}
+    with pytest.raises(ValueError, match=parameter):
+        PPG("MlpPolicy", cartpole(), **config)
+
+
+def test_non_integer_epochs_raise_type_error():
+    with pytest.raises(TypeError, match="n_aux_epochs"):
+        PPG("MlpPolicy", cartpole(), n_aux_epochs=2.5, **SMALL)
+
+
+def test_non_finite_loss_skips_the_step():
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=1, n_aux_epochs=1, **SMALL)
+    model.learn(128)
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.rollout_buffer.returns[:] = np.nan
+    model.aux_buffer.add(model.rollout_buffer)
+    with pytest.warns(UserWarning, match="non-finite"):
+        model._train_aux_phase()
+    for old, new in zip(before, model.policy.parameters()):
+        assert th.equal(old, new)
+
+
+def test_learns_cartpole():
+    env = make_vec_env("CartPole-v1", n_envs=8, seed=0)
+    model = PPG(
+        "MlpPolicy", env, n_steps=32, batch_size=256, n_epochs=20, n_value_epochs=20, gamma=0.98, gae_lambda=0.8,
+        learning_rate=1e-3, n_policy_iterations=4, aux_batch_size=256, seed=0,
+    )
+    model.learn(50_000)
+    mean_reward, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=10, deterministic=True)
+    assert mean_reward >= 300, mean_reward
