@@ -129,8 +129,9 @@ def test_callbacks(name, tmp_path):
     env = vec_env("discrete")
     model = make_model(name, env)
     counter = CountingCallback()
+    eval_env = vec_env("discrete", n_envs=1, seed=9)
     eval_cb = EvalCallback(
-        vec_env("discrete", n_envs=1, seed=9), eval_freq=64, n_eval_episodes=2, log_path=str(tmp_path), best_model_save_path=str(tmp_path)
+        eval_env, eval_freq=64, n_eval_episodes=2, log_path=str(tmp_path), best_model_save_path=str(tmp_path)
     )
     ckpt = CheckpointCallback(save_freq=64, save_path=str(tmp_path / "ckpt"), name_prefix="m")
     model.learn(256, callback=[counter, eval_cb, ckpt])

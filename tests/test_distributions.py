@@ -57,9 +57,7 @@ def test_multicategorical_is_sum_of_parts():
     kl = kl_divergence(
         MultiCategoricalDistribution(dims).proba_distribution(a), MultiCategoricalDistribution(dims).proba_distribution(b)
     )
-    expected = sum(
-        kl_divergence(categorical(x), categorical(y)) for x, y in zip(th.split(a, dims, 1), th.split(b, dims, 1))
-    )
+    expected = sum(kl_divergence(categorical(x), categorical(y)) for x, y in zip(th.split(a, dims, 1), th.split(b, dims, 1)))
     th.testing.assert_close(kl, expected)
 
 
@@ -125,6 +123,4 @@ def test_kl_of_known_gaussians():
     assert kl_divergence(d1, d2).item() == pytest.approx(1.0)
     # N(0, 1) vs N(0, e^2): log(e) + 1/(2 e^2) - 1/2 per dim
     d3 = gaussian(th.zeros(1, 1), th.ones(1))
-    assert kl_divergence(gaussian(th.zeros(1, 1), th.zeros(1)), d3).item() == pytest.approx(
-        1 + 1 / (2 * math.e**2) - 0.5
-    )
+    assert kl_divergence(gaussian(th.zeros(1, 1), th.zeros(1)), d3).item() == pytest.approx(1 + 1 / (2 * math.e**2) - 0.5)

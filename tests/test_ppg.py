@@ -43,7 +43,6 @@ def test_degenerates_to_ppo_parameter_for_parameter(arch, ppo_policy_kwargs):
     assert not th.equal(ppo.policy.action_net.weight, initial_action_weight), "PPO did not train"
 
 
-
 def test_aux_phase_runs_every_n_policy_iterations_without_env_steps(monkeypatch):
     model = PPG("MlpPolicy", cartpole(), n_policy_iterations=3, n_aux_epochs=1, **SMALL)
     calls = []
@@ -75,8 +74,15 @@ def _aux_drift(beta_clone: float, action: str) -> float:
     """KL(policy before aux phase ‖ after) on the buffer states."""
     env = make_vec_env(lambda: ToyEnv(ACTION_SPACES[action]), n_envs=2, seed=0)
     model = PPG(
-        "MlpPolicy", env, n_policy_iterations=1, n_aux_epochs=0, beta_clone=beta_clone, aux_learning_rate=3e-4, seed=0,
-        policy_kwargs=dict(ortho_init=False), **SMALL,
+        "MlpPolicy",
+        env,
+        n_policy_iterations=1,
+        n_aux_epochs=0,
+        beta_clone=beta_clone,
+        aux_learning_rate=3e-4,
+        seed=0,
+        policy_kwargs=dict(ortho_init=False),
+        **SMALL,
     )
     model.learn(128)
     model.n_aux_epochs = 30
@@ -206,8 +212,18 @@ def test_non_finite_loss_skips_the_step():
 def test_learns_cartpole():
     env = make_vec_env("CartPole-v1", n_envs=8, seed=0)
     model = PPG(
-        "MlpPolicy", env, n_steps=32, batch_size=256, n_epochs=20, n_value_epochs=20, gamma=0.98, gae_lambda=0.8,
-        learning_rate=1e-3, n_policy_iterations=4, aux_batch_size=256, seed=0,
+        "MlpPolicy",
+        env,
+        n_steps=32,
+        batch_size=256,
+        n_epochs=20,
+        n_value_epochs=20,
+        gamma=0.98,
+        gae_lambda=0.8,
+        learning_rate=1e-3,
+        n_policy_iterations=4,
+        aux_batch_size=256,
+        seed=0,
     )
     model.learn(50_000)
     mean_reward, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=10, deterministic=True)

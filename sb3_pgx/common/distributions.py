@@ -71,11 +71,13 @@ def _cat(parts: Sequence[TorchPart]) -> TorchPart:
     """Concatenate same-kind torch distributions along the batch dimension."""
     first = parts[0]
     if isinstance(first, Categorical):
-        return Categorical(logits=th.cat([p.logits for p in parts]), validate_args=False)
+        return Categorical(logits=th.cat([p.logits for p in parts]), validate_args=False)  # type: ignore[union-attr]
     if isinstance(first, Bernoulli):
-        return Bernoulli(logits=th.cat([p.logits for p in parts]), validate_args=False)
+        return Bernoulli(logits=th.cat([p.logits for p in parts]), validate_args=False)  # type: ignore[union-attr]
     if isinstance(first, Normal):
-        return Normal(th.cat([p.loc for p in parts]), th.cat([p.scale for p in parts]), validate_args=False)
+        loc = th.cat([p.loc for p in parts])  # type: ignore[union-attr]
+        scale = th.cat([p.scale for p in parts])  # type: ignore[union-attr]
+        return Normal(loc, scale, validate_args=False)
     raise TypeError(f"Unsupported torch distribution {type(first).__name__}")
 
 

@@ -37,7 +37,7 @@ class AuxiliaryBuffer:
     """
 
     def __init__(self, device: th.device | str = "cpu"):
-        self.device = device
+        self.device = th.device(device)
         self._observations: list[Observations] = []
         self._returns: list[np.ndarray] = []
         self.observations: Observations | None = None

@@ -64,7 +64,9 @@ class PPGPolicy(ActorCriticPolicy):
                 "use arch='dual' for separate networks, 'shared' or 'detach' for a shared features extractor"
             )
         self.arch = arch
-        super().__init__(observation_space, action_space, lr_schedule, *args, share_features_extractor=shared, **kwargs)
+        super().__init__(  # type: ignore[misc]
+            observation_space, action_space, lr_schedule, *args, share_features_extractor=shared, **kwargs
+        )
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()

@@ -211,9 +211,7 @@ class PPG(PPO):
         if self.env is not None:
             rollout_size = self.n_steps * self.env.num_envs
             if batch_size > rollout_size:
-                raise ValueError(
-                    f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {rollout_size})"
-                )
+                raise ValueError(f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {rollout_size})")
             if self.aux_batch_size > rollout_size * n_policy_iterations:
                 raise ValueError(
                     f"aux_batch_size={self.aux_batch_size} is larger than the auxiliary buffer "

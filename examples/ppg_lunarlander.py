@@ -1,0 +1,33 @@
+"""Train PPG on LunarLander-v3 with its constructor defaults, save it, and evaluate it.
+
+python examples/ppg_lunarlander.py --timesteps 1000000
+"""
+
+import argparse
+
+import gymnasium as gym
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from sb3_pgx import PPG
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--timesteps", type=int, default=1_000_000)
+    parser.add_argument("--n-envs", type=int, default=8)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="ppg_lunarlander")
+    args = parser.parse_args()
+
+    env = make_vec_env("LunarLander-v3", n_envs=args.n_envs, seed=args.seed)
+    model = PPG("MlpPolicy", env, verbose=1, seed=args.seed)
+    model.learn(args.timesteps, progress_bar=True)
+    model.save(args.out)
+
+    mean, std = evaluate_policy(model, gym.make("LunarLander-v3"), n_eval_episodes=20, deterministic=True)
+    print(f"{args.out}.zip: mean return {mean:.1f} +/- {std:.1f} over 20 episodes")
+
+
+if __name__ == "__main__":
+    main()

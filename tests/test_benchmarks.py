@@ -1,0 +1,48 @@
+"""End-to-end check of the benchmark harness (benchmarks/run.py + benchmarks/report.py) on a tiny grid."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+TIMEOUT = 120  # seconds per subprocess; the whole test takes ~10 s
+
+
+def run_script(script: str, *args: str) -> subprocess.CompletedProcess:
+    result = subprocess.run(
+        [sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True, timeout=TIMEOUT, check=False
+    )
+    assert result.returncode == 0, f"{script} failed:\n{result.stdout}\n{result.stderr}"
+    return result
+
+
+def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
+    logs, out = tmp_path / "logs", tmp_path / "results"
+    grid_args = ["--name", "tiny", "--algos", "ppg", "--envs", "CartPole-v1", "--seeds", "0", "--logs", str(logs)]
+    grid_args += ["--n-timesteps", "1500", "--eval-freq", "500", "--eval-episodes", "2", "--jobs", "1"]
+
+    run_script("run.py", *grid_args)
+    run_folder = logs / "tiny" / "ppg_CartPole-v1_s0"
+    done = json.loads((run_folder / "done.json").read_text())
+    assert (done["algo"], done["env"], done["seed"], done["exit_code"]) == ("ppg", "CartPole-v1", 0, 0)
+    assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
+    assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
+    assert "--eval-freq 500" in done["command"] and (run_folder / "train.log").is_file()
+    assert list(run_folder.glob("ppg/CartPole-v1_*/evaluations.npz"))
+    assert list(run_folder.glob("ppg/CartPole-v1_*/0.monitor.csv"))
+
+    # resumable: a finished run is skipped, not retrained
+    again = run_script("run.py", *grid_args)
+    assert "1 done (skipped), 0 to run" in again.stdout
+    assert json.loads((run_folder / "done.json").read_text()) == done
+
+    run_script("report.py", "--name", "tiny", "--logs", str(logs), "--out", str(out), "--reference", "ppg")
+    markdown = (out / "tiny.md").read_text()
+    assert "## CartPole-v1" in markdown
+    assert any(line.startswith("| ppg | 1 | ") for line in markdown.splitlines())
+    assert "benchmarks/run.py --name tiny" in markdown
+    png = out / "tiny_CartPole-v1.png"
+    assert png.is_file() and png.read_bytes().startswith(b"\x89PNG")

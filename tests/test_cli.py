@@ -1,0 +1,93 @@
+"""The rl-zoo3 command line: ``python -m sb3_pgx train|enjoy`` with our algorithms and bundled YAML."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sb3_pgx.cli import with_default_conf_file
+from sb3_pgx.zoo import ZOO_ALGOS, bundled_hyperparams, hyperparams_dir
+
+
+def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sb3_pgx", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def test_bundled_hyperparams_cover_every_registered_algorithm():
+    for key in ZOO_ALGOS:
+        path = bundled_hyperparams(key)
+        assert path is not None, key
+        entries = yaml.safe_load(path.read_text())
+        assert entries and all("policy" in v for v in entries.values())
+    ppg = yaml.safe_load((hyperparams_dir() / "ppg.yml").read_text())
+    assert {"CartPole-v1", "LunarLander-v3", "LunarLanderContinuous-v3", "Acrobot-v1", "Pendulum-v1"} <= set(ppg)
+
+
+def test_default_conf_file_only_for_our_algorithms():
+    args = with_default_conf_file(["--algo", "ppg", "--env", "CartPole-v1"])
+    assert args[-2] == "--conf-file" and args[-1].endswith("ppg.yml")
+    assert with_default_conf_file(["--algo", "ppo", "--env", "CartPole-v1"]) == ["--algo", "ppo", "--env", "CartPole-v1"]
+    user = ["--algo", "ppg", "-conf", "mine.yml"]
+    assert with_default_conf_file(user) == user
+
+
+def test_train_and_enjoy_ppg(tmp_path):
+    train = run_cli(
+        "train",
+        "--algo",
+        "ppg",
+        "--env",
+        "CartPole-v1",
+        "-n",
+        "512",
+        "-f",
+        str(tmp_path),
+        "--seed",
+        "1",
+        "--eval-freq",
+        "256",
+        "--eval-episodes",
+        "2",
+        "-params",
+        "n_policy_iterations:2",
+        "aux_batch_size:128",
+        cwd=tmp_path,
+    )
+    assert train.returncode == 0, train.stderr[-3000:]
+    assert "hyperparams/ppg.yml" in train.stdout
+    run_dir = tmp_path / "ppg" / "CartPole-v1_1"
+    assert (run_dir / "CartPole-v1.zip").exists()
+    assert (run_dir / "evaluations.npz").exists()
+    # -params reaches the model: the zoo saves the final hyperparameters (an OrderedDict) beside the model
+    saved = yaml.load((run_dir / "CartPole-v1" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
+    assert saved["n_policy_iterations"] == 2 and saved["n_aux_epochs"] == 6
+
+    enjoy = run_cli(
+        "enjoy", "--algo", "ppg", "--env", "CartPole-v1", "-f", str(tmp_path), "-n", "200", "--no-render", cwd=tmp_path
+    )
+    assert enjoy.returncode == 0, enjoy.stderr[-3000:]
+    assert "Mean reward" in enjoy.stdout or "Episodes" in enjoy.stdout
+
+
+def test_zoo_ppo_still_uses_zoo_hyperparams(tmp_path):
+    train = run_cli("train", "--algo", "ppo", "--env", "CartPole-v1", "-n", "256", "-f", str(tmp_path), cwd=tmp_path)
+    assert train.returncode == 0, train.stderr[-3000:]
+    assert "rl_zoo3/hyperparams/ppo.yml" in train.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["train", "--algo", "nope", "--env", "CartPole-v1"], "invalid choice"),
+        (["train", "--algo", "ppg", "--env", "NoSuchEnv-v0"], "not found in gym registry"),
+        (["frobnicate"], "unknown command"),
+    ],
+)
+def test_bad_command_lines_get_clear_errors(tmp_path, args, message):
+    result = run_cli(*args, "-f", str(tmp_path), cwd=tmp_path) if args[0] == "train" else run_cli(*args, cwd=tmp_path)
+    assert result.returncode != 0
+    assert message in result.stderr
