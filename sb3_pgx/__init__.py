@@ -1,6 +1,8 @@
 """sb3-pgx: advanced policy-gradient methods for Stable-Baselines3."""
 
+from sb3_pgx.npg import NPG
 from sb3_pgx.ppg import PPG
 from sb3_pgx.version import __version__
+from sb3_pgx.vpg import VPG
 
-__all__ = ["PPG", "__version__"]
+__all__ = ["NPG", "PPG", "VPG", "__version__"]

@@ -16,6 +16,8 @@ import sb3_pgx
 #: rl-zoo3 key -> algorithm class, for every algorithm this package adds.
 ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "ppg": sb3_pgx.PPG,
+    "npg": sb3_pgx.NPG,
+    "vpg": sb3_pgx.VPG,
 }
 
 
