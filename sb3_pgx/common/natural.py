@@ -25,14 +25,15 @@ def flat_params(params: Iterable[nn.Parameter]) -> th.Tensor:
 
 def set_flat_params(params: Sequence[nn.Parameter], flat: th.Tensor) -> None:
     """Write a flat vector (as produced by :func:`flat_params`) back into ``params``."""
+    total = sum(p.numel() for p in params)
+    if total != flat.numel():
+        raise ValueError(f"flat vector has {flat.numel()} entries, parameters have {total}")
     offset = 0
     with th.no_grad():
         for p in params:
             n = p.numel()
             p.copy_(flat[offset : offset + n].view_as(p))
             offset += n
-    if offset != flat.numel():
-        raise ValueError(f"flat vector has {flat.numel()} entries, parameters have {offset}")
 
 
 def flat_grad(
@@ -69,7 +70,7 @@ class CGResult(NamedTuple):
     """Outcome of :func:`conjugate_gradient`.
 
     :param solution: approximate solution x of A x = b
-    :param residual_norm: ‖b − A x‖ at the end
+    :param residual_norm: ‖b - A x‖ at the end
     :param iterations: CG iterations performed
     :param breakdown: True if a non-positive (or non-finite) curvature pᵀAp was met; ``solution`` is then the
         last iterate before it
@@ -87,7 +88,7 @@ def conjugate_gradient(matvec: MatVec, b: th.Tensor, max_iter: int = 10, residua
     :param matvec: the matrix-vector product
     :param b: right-hand side
     :param max_iter: iteration cap (CG is exact after dim(b) iterations in exact arithmetic)
-    :param residual_tol: stop once the residual norm ‖b − A x‖ is at most this
+    :param residual_tol: stop once the residual norm ‖b - A x‖ is at most this
     """
     x = th.zeros_like(b)
     r = b.clone()

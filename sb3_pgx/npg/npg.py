@@ -173,7 +173,9 @@ class NPG(TRPO):
             _init_setup_model=False,
         )
         if self.env is not None and batch_size > self.n_steps * self.env.num_envs:
-            raise ValueError(f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {self.n_steps * self.env.num_envs})")
+            raise ValueError(
+                f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {self.n_steps * self.env.num_envs})"
+            )
         if _init_setup_model:
             self._setup_model()
 
@@ -242,7 +244,8 @@ class NPG(TRPO):
 
         direction = cg.solution
         if self.step_mode == "kl":
-            step_size = kl_step_size(direction, fvp(direction), self.target_kl)
+            # scale by the undamped curvature xᵀFx: damping regularises the direction, δ stays the KL of the model
+            step_size = kl_step_size(direction, fvp(direction) - self.cg_damping * direction, self.target_kl)
         else:
             step_size = self.step_size_schedule(self._current_progress_remaining)
         update = step_size * direction

@@ -15,17 +15,11 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance, up
 from torch.nn import functional as F
 
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
+from sb3_pgx.common.utils import check_int, normalized
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
 
 SelfPPG = TypeVar("SelfPPG", bound="PPG")
-
-
-def _check_int(name: str, value: Any, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
 
 
 class PPG(PPO):
@@ -137,14 +131,14 @@ class PPG(PPO):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
-        _check_int("n_steps", n_steps, 1)
-        _check_int("batch_size", batch_size, 1)
-        _check_int("n_epochs", n_epochs, 0)
-        _check_int("n_value_epochs", n_value_epochs, 0)
-        _check_int("n_aux_epochs", n_aux_epochs, 0)
-        _check_int("n_policy_iterations", n_policy_iterations, 1)
+        check_int("n_steps", n_steps, 1)
+        check_int("batch_size", batch_size, 1)
+        check_int("n_epochs", n_epochs, 0)
+        check_int("n_value_epochs", n_value_epochs, 0)
+        check_int("n_aux_epochs", n_aux_epochs, 0)
+        check_int("n_policy_iterations", n_policy_iterations, 1)
         if aux_batch_size is not None:
-            _check_int("aux_batch_size", aux_batch_size, 1)
+            check_int("aux_batch_size", aux_batch_size, 1)
         if normalize_advantage and batch_size < 2:
             raise ValueError("batch_size must be > 1 when normalize_advantage=True (advantages are normalised per minibatch)")
         if not float(beta_clone) >= 0:
@@ -264,9 +258,7 @@ class PPG(PPO):
                 loss = th.zeros((), device=self.device)
 
                 if train_policy:
-                    advantages = rollout_data.advantages
-                    if self.normalize_advantage and len(advantages) > 1:
-                        advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                    advantages = normalized(rollout_data.advantages, self.normalize_advantage)
                     log_ratio = log_prob - rollout_data.old_log_prob
                     ratio = th.exp(log_ratio)
                     policy_loss = -th.min(

@@ -34,7 +34,7 @@ class VPG(OnPolicyAlgorithm):
     The loss is the lecture's (seed 000) L^PG = E[log π(a|s)·Â]: one first-order step of the policy per
     rollout, on the whole rollout, with advantages from GAE on a learned value function. The critic is then
     fitted on the rollout's returns (``n_critic_updates`` epochs of minibatches), so the baseline used on
-    rollout i was fitted on rollouts up to i−1. It is the reference the natural-gradient methods are judged
+    rollout i was fitted on rollouts up to i-1. It is the reference the natural-gradient methods are judged
     against.
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
@@ -130,7 +130,9 @@ class VPG(OnPolicyAlgorithm):
             supported_action_spaces=(spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary),
         )
         if self.env is not None and batch_size > self.n_steps * self.env.num_envs:
-            raise ValueError(f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {self.n_steps * self.env.num_envs})")
+            raise ValueError(
+                f"batch_size={batch_size} is larger than a rollout (n_steps * n_envs = {self.n_steps * self.env.num_envs})"
+            )
         self.batch_size = batch_size
         self.normalize_advantage = normalize_advantage
         self.n_critic_updates = n_critic_updates
