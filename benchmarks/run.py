@@ -100,6 +100,12 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument(
         "--n-timesteps", type=int, default=None, help="training budget per run (default: the hyperparameter file's)"
     )
+    parser.add_argument(
+        "--budget", nargs="+", default=[], metavar="ENV=N", help="per-env training budget, overrides --n-timesteps"
+    )
+    parser.add_argument(
+        "--conf", nargs="+", default=[], metavar="ALGO=PATH", help="per-algo hyperparameter file (zoo --conf-file)"
+    )
     parser.add_argument("--eval-freq", type=int, default=25000, help="evaluate every this many *total* env steps")
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=2, help="runs executed in parallel")
@@ -110,6 +116,11 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     args = parser.parse_args(own)
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
+    try:
+        args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
+        args.conf = {algo: str(Path(path).resolve()) for algo, path in (item.split("=", 1) for item in args.conf)}
+    except ValueError:
+        parser.error("--budget takes ENV=N and --conf takes ALGO=PATH")
     args.logs = args.logs.resolve()
     return args, extra
 
@@ -124,8 +135,11 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
     """The zoo ``train`` command of one run (no ``-P``: no progress bar in a log file)."""
     command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", spec.algo, "--env", spec.env]
     command += ["--seed", str(spec.seed), "-f", str(folder)]
-    if args.n_timesteps is not None:
-        command += ["-n", str(args.n_timesteps)]
+    budget = args.budget.get(spec.env, args.n_timesteps)
+    if budget is not None:
+        command += ["-n", str(budget)]
+    if spec.algo in args.conf:
+        command += ["--conf-file", args.conf[spec.algo]]
     command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
     command += ["--num-threads", str(args.threads)]
     return command + extra
@@ -170,7 +184,7 @@ def run_record(spec: RunSpec, command: list[str], started_at: str, args: argpars
     return {
         **spec.to_dict(),
         "run_id": spec.run_id,
-        "n_timesteps_requested": args.n_timesteps,
+        "n_timesteps_requested": args.budget.get(spec.env, args.n_timesteps),
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "threads": args.threads,
@@ -201,7 +215,8 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
     config = grid.read_zoo_yaml(exp_dir, "config.yml")
     zoo_args = grid.read_zoo_yaml(exp_dir, "args.yml")
-    n_timesteps = args.n_timesteps if args.n_timesteps is not None else _as_int(config.get("n_timesteps"))
+    requested = args.budget.get(active.spec.env, args.n_timesteps)
+    n_timesteps = requested if requested is not None else _as_int(config.get("n_timesteps"))
     n_envs = _as_int(config.get("n_envs", 1))
     trained = grid.trained_timesteps(exp_dir)
     timesteps, returns = grid.load_evaluations(exp_dir)
@@ -289,10 +304,10 @@ def report_finished(record: dict, active: ActiveRun, queued: list[RunSpec], runn
     log(f"        remaining {describe_remaining(queued, running)}")
 
 
-def settings_changed(record: dict, args: argparse.Namespace, extra: list[str]) -> list[str]:
+def settings_changed(record: dict, spec: RunSpec, args: argparse.Namespace, extra: list[str]) -> list[str]:
     """Settings of a finished run (its ``done.json``) that differ from this invocation's."""
     current = {
-        "n_timesteps_requested": args.n_timesteps,
+        "n_timesteps_requested": args.budget.get(spec.env, args.n_timesteps),
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "extra_args": extra,
@@ -307,7 +322,7 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
         folder = grid.run_dir(args.logs, args.name, spec)
         if grid.run_status(folder) != "done":
             pending.append(spec)
-        elif changed := settings_changed(grid.read_json(folder / grid.DONE_FILE) or {}, args, extra):
+        elif changed := settings_changed(grid.read_json(folder / grid.DONE_FILE) or {}, spec, args, extra):
             log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {folder} to rerun it")
     return pending
 
