@@ -2,7 +2,8 @@
 
 from sb3_pgx.npg import NPG
 from sb3_pgx.ppg import PPG
+from sb3_pgx.ppo_kl import AdaptiveKLPPO
 from sb3_pgx.version import __version__
 from sb3_pgx.vpg import VPG
 
-__all__ = ["NPG", "PPG", "VPG", "__version__"]
+__all__ = ["NPG", "PPG", "VPG", "AdaptiveKLPPO", "__version__"]

@@ -18,6 +18,7 @@ ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "ppg": sb3_pgx.PPG,
     "npg": sb3_pgx.NPG,
     "vpg": sb3_pgx.VPG,
+    "ppo_kl": sb3_pgx.AdaptiveKLPPO,
 }
 
 

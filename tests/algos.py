@@ -7,11 +7,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from sb3_pgx import NPG, PPG, VPG
+from sb3_pgx import NPG, PPG, VPG, AdaptiveKLPPO
 
 #: name -> (class, keyword arguments for a quick run on the toy environments)
 ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
     "ppg": (PPG, dict(n_steps=32, batch_size=16, n_epochs=2, n_value_epochs=2, n_policy_iterations=2, n_aux_epochs=2)),
     "npg": (NPG, dict(n_steps=32, batch_size=16, n_critic_updates=2, cg_max_steps=5)),
     "vpg": (VPG, dict(n_steps=32, batch_size=16, n_critic_updates=2)),
+    "ppo_kl": (AdaptiveKLPPO, dict(n_steps=32, batch_size=16, n_epochs=2)),
+    "ppo_kl_clip": (AdaptiveKLPPO, dict(n_steps=32, batch_size=16, n_epochs=2, clip_range=0.2)),
 }

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Iterator
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.distributions import Distribution
+from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.type_aliases import PyTorchObs
 
 
@@ -52,3 +55,37 @@ def normalized(advantages: th.Tensor, enabled: bool) -> th.Tensor:
     if enabled and len(advantages) > 1:
         return (advantages - advantages.mean()) / (advantages.std() + 1e-8)
     return advantages
+
+
+def index_samples(samples: NamedTuple, index: th.Tensor) -> Any:
+    """Rows ``index`` of every tensor field of a rollout-samples tuple (dict observations: per key)."""
+
+    def take(field: Any) -> Any:
+        if field is None:
+            return None
+        if isinstance(field, dict):
+            return {key: value[index] for key, value in field.items()}
+        return field[index]
+
+    return type(samples)(*(take(field) for field in samples))
+
+
+def minibatches(samples: NamedTuple, batch_size: int) -> Iterator[tuple[th.Tensor, Any]]:
+    """Shuffled minibatches (indices, samples) that visit every row of ``samples`` once (``np.random``)."""
+    n = len(samples[1])  # actions
+    order = th.as_tensor(np.random.permutation(n))
+    for start in range(0, n, batch_size):
+        index = order[start : start + batch_size]
+        yield index, index_samples(samples, index)
+
+
+def actor_critic_forward(policy: ActorCriticPolicy, obs: PyTorchObs) -> tuple[Distribution, th.Tensor, th.Tensor]:
+    """One pass through an SB3 actor-critic policy: (action distribution, values (batch, 1), policy latent)."""
+    features = policy.extract_features(obs)
+    if policy.share_features_extractor:
+        latent_pi, latent_vf = policy.mlp_extractor(features)
+    else:
+        pi_features, vf_features = features
+        latent_pi = policy.mlp_extractor.forward_actor(pi_features)
+        latent_vf = policy.mlp_extractor.forward_critic(vf_features)
+    return policy._get_action_dist_from_latent(latent_pi), policy.value_net(latent_vf), latent_pi

@@ -25,6 +25,8 @@ from stable_baselines3.common.torch_layers import CombinedExtractor, MlpExtracto
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
+from sb3_pgx.common.utils import actor_critic_forward
+
 ARCHITECTURES = ("dual", "shared", "detach")
 
 
@@ -90,21 +92,14 @@ class PPGPolicy(ActorCriticPolicy):
         # The optimizer must also see the aux head's parameters
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
 
-    def _latents(self, obs: PyTorchObs) -> tuple[th.Tensor, th.Tensor]:
-        features = self.extract_features(obs)
-        if self.share_features_extractor:
-            return self.mlp_extractor(features)
-        pi_features, vf_features = features
-        return self.mlp_extractor.forward_actor(pi_features), self.mlp_extractor.forward_critic(vf_features)
-
     def forward_aux(self, obs: PyTorchObs) -> tuple[Distribution, th.Tensor, th.Tensor]:
         """One pass through both networks for the auxiliary phase.
 
         :param obs: observations
         :return: action distribution, value (shape (batch, 1)) and auxiliary value (shape (batch, 1))
         """
-        latent_pi, latent_vf = self._latents(obs)
-        return self._get_action_dist_from_latent(latent_pi), self.value_net(latent_vf), self.aux_value_net(latent_pi)
+        distribution, values, latent_pi = actor_critic_forward(self, obs)
+        return distribution, values, self.aux_value_net(latent_pi)
 
     def predict_aux_values(self, obs: PyTorchObs) -> th.Tensor:
         """The auxiliary value head's prediction (on the policy network's features)."""

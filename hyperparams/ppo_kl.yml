@@ -1,0 +1,109 @@
+# rl-zoo3-format hyperparameters for sb3_pgx.AdaptiveKLPPO (key: ppo_kl).
+# Rollout and optimiser settings are rl-zoo3's tuned PPO entries for the same task (MuJoCo -v5 from its -v4 ones), so
+# the comparison with PPO isolates the trust-region mechanism; clipping is removed (the paper's pure penalty method),
+# with d_targ = 0.01 (the paper's best of 0.003/0.01/0.03) and beta_0 = 1. Schedules on clip_range are dropped.
+CartPole-v1:
+  n_envs: 8
+  n_timesteps: 100000.0
+  policy: MlpPolicy
+  n_steps: 32
+  batch_size: 256
+  gae_lambda: 0.8
+  gamma: 0.98
+  n_epochs: 20
+  ent_coef: 0.0
+  learning_rate: lin_0.001
+  kl_target: 0.01
+Acrobot-v1:
+  normalize: true
+  n_envs: 16
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_steps: 256
+  gae_lambda: 0.94
+  gamma: 0.99
+  n_epochs: 4
+  ent_coef: 0.0
+  kl_target: 0.01
+Pendulum-v1:
+  n_envs: 4
+  n_timesteps: 100000.0
+  policy: MlpPolicy
+  n_steps: 1024
+  gae_lambda: 0.95
+  gamma: 0.9
+  n_epochs: 10
+  ent_coef: 0.0
+  learning_rate: 0.001
+  use_sde: true
+  sde_sample_freq: 4
+  kl_target: 0.01
+LunarLander-v3:
+  n_envs: 16
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_steps: 1024
+  batch_size: 64
+  gae_lambda: 0.98
+  gamma: 0.999
+  n_epochs: 4
+  ent_coef: 0.01
+  kl_target: 0.01
+LunarLanderContinuous-v3:
+  n_envs: 16
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_steps: 1024
+  batch_size: 64
+  gae_lambda: 0.98
+  gamma: 0.999
+  n_epochs: 4
+  ent_coef: 0.01
+  kl_target: 0.01
+Hopper-v5:
+  normalize: true
+  n_envs: 1
+  policy: MlpPolicy
+  n_timesteps: 1000000.0
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.999
+  learning_rate: 9.80828e-05
+  ent_coef: 0.00229519
+  n_epochs: 5
+  gae_lambda: 0.99
+  max_grad_norm: 0.7
+  vf_coef: 0.835671
+  policy_kwargs: dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]) )
+  kl_target: 0.01
+Walker2d-v5:
+  normalize: true
+  n_envs: 1
+  policy: MlpPolicy
+  n_timesteps: 1000000.0
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.99
+  learning_rate: 5.05041e-05
+  ent_coef: 0.000585045
+  n_epochs: 20
+  gae_lambda: 0.95
+  max_grad_norm: 1
+  vf_coef: 0.871923
+  kl_target: 0.01
+HalfCheetah-v5:
+  normalize: true
+  n_envs: 1
+  policy: MlpPolicy
+  n_timesteps: 1000000.0
+  batch_size: 64
+  n_steps: 512
+  gamma: 0.98
+  learning_rate: 2.0633e-05
+  ent_coef: 0.000401762
+  n_epochs: 20
+  gae_lambda: 0.92
+  max_grad_norm: 0.8
+  vf_coef: 0.58096
+  policy_kwargs: dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]) )
+  kl_target: 0.01
