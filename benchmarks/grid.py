@@ -89,8 +89,14 @@ def run_status(folder: Path) -> str:
 
 
 def experiment_dir(folder: Path, algo: str) -> Path | None:
-    """rl-zoo3's experiment folder ``<folder>/<algo>/<env>_<id>`` (the newest one if several), if it exists."""
+    """rl-zoo3's experiment folder ``<folder>/<zoo algo>/<env>_<id>`` (the newest one if several), if it exists.
+
+    ``algo`` is the run's label; for a variant (``--variant LABEL=ALGO:FILE``) the zoo writes under the real
+    algorithm's key, so any algorithm folder of the run is accepted.
+    """
     candidates = [path for path in (folder / algo).glob("*_[0-9]*") if path.is_dir()]
+    if not candidates:
+        candidates = [path for path in folder.glob("*/*_[0-9]*") if path.is_dir()]
     return max(candidates, key=lambda path: path.stat().st_mtime) if candidates else None
 
 

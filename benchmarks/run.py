@@ -106,6 +106,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument(
         "--conf", nargs="+", default=[], metavar="ALGO=PATH", help="per-algo hyperparameter file (zoo --conf-file)"
     )
+    parser.add_argument(
+        "--variant",
+        nargs="+",
+        default=[],
+        metavar="LABEL=ALGO:PATH",
+        help="a run label (use it in --algos) that trains zoo algo ALGO with hyperparameter file PATH",
+    )
     parser.add_argument("--eval-freq", type=int, default=25000, help="evaluate every this many *total* env steps")
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=2, help="runs executed in parallel")
@@ -119,8 +126,12 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     try:
         args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
         args.conf = {algo: str(Path(path).resolve()) for algo, path in (item.split("=", 1) for item in args.conf)}
+        args.variant = {
+            label: (algo, str(Path(path).resolve()))
+            for label, (algo, path) in ((lbl, rest.split(":", 1)) for lbl, rest in (v.split("=", 1) for v in args.variant))
+        }
     except ValueError:
-        parser.error("--budget takes ENV=N and --conf takes ALGO=PATH")
+        parser.error("--budget takes ENV=N, --conf takes ALGO=PATH and --variant takes LABEL=ALGO:PATH")
     args.logs = args.logs.resolve()
     return args, extra
 
@@ -133,13 +144,14 @@ def grid_specs(algos: list[str], envs: list[str], seeds: list[int]) -> list[RunS
 
 def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: list[str]) -> list[str]:
     """The zoo ``train`` command of one run (no ``-P``: no progress bar in a log file)."""
-    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", spec.algo, "--env", spec.env]
+    algo, conf = args.variant.get(spec.algo, (spec.algo, args.conf.get(spec.algo)))
+    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", algo, "--env", spec.env]
     command += ["--seed", str(spec.seed), "-f", str(folder)]
     budget = args.budget.get(spec.env, args.n_timesteps)
     if budget is not None:
         command += ["-n", str(budget)]
-    if spec.algo in args.conf:
-        command += ["--conf-file", args.conf[spec.algo]]
+    if conf is not None:
+        command += ["--conf-file", conf]
     command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
     command += ["--num-threads", str(args.threads)]
     return command + extra

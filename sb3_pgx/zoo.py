@@ -19,6 +19,9 @@ ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "npg": sb3_pgx.NPG,
     "vpg": sb3_pgx.VPG,
     "ppo_kl": sb3_pgx.AdaptiveKLPPO,
+    "ppo_kfold": sb3_pgx.KFoldPPO,
+    "trpo_kfold": sb3_pgx.KFoldTRPO,
+    "npg_kfold": sb3_pgx.KFoldNPG,
 }
 
 

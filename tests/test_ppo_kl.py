@@ -145,8 +145,16 @@ def test_bad_configuration_raises(kwargs, parameter):
 def test_learns_cartpole():
     env = make_vec_env("CartPole-v1", n_envs=8, seed=0)
     model = AdaptiveKLPPO(
-        "MlpPolicy", env, n_steps=32, batch_size=256, n_epochs=20, gamma=0.98, gae_lambda=0.8, learning_rate=1e-3,
-        kl_target=0.01, seed=0,
+        "MlpPolicy",
+        env,
+        n_steps=32,
+        batch_size=256,
+        n_epochs=20,
+        gamma=0.98,
+        gae_lambda=0.8,
+        learning_rate=1e-3,
+        kl_target=0.01,
+        seed=0,
     )
     model.learn(50_000)
     mean_reward, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=10)

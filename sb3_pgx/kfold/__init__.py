@@ -1,0 +1,3 @@
+from sb3_pgx.kfold.kfold import KFoldNPG, KFoldPPO, KFoldTRPO
+
+__all__ = ["KFoldNPG", "KFoldPPO", "KFoldTRPO"]

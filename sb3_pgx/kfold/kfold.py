@@ -1,0 +1,43 @@
+"""K-fold baseline variants of PPO, TRPO and NPG (seed 002; https://arxiv.org/abs/1701.00867)."""
+
+from __future__ import annotations
+
+from sb3_contrib import TRPO
+from stable_baselines3 import PPO
+
+from sb3_pgx.common.kfold import KFoldMixin
+from sb3_pgx.npg import NPG
+
+_KFOLD_PARAMS = """
+    K-fold keywords (every other keyword is the base algorithm's, with its meaning):
+
+    :param n_folds: K >= 1, the number of folds each rollout is split into (whole trajectories, balanced by step
+        count; with fewer trajectories than K, contiguous pieces, logged as ``train/fold_fallback``). K = 1 runs the
+        base algorithm unchanged (same seed, same parameters).
+    :param fold_aggregation: ``"gradient"`` (the paper's Method 2: average the K fold gradients, one base update)
+        or ``"parameters"`` (Method 1: K base updates from the same parameters and optimiser state, one per fold;
+        parameters and Adam moments are averaged afterwards)
+    :param baseline_net_arch: hidden layers of each fold critic (default: the policy's value-network layers)
+    :param baseline_learning_rate: Adam learning rate of the fold critics (warm-started across iterations)
+    :param n_baseline_epochs: epochs of fitting each critic on the other folds' return targets per iteration
+    :param baseline_batch_size: minibatch size of the critic fits
+
+    Fold k's advantages are GAE (``gae_lambda``; 1 gives the paper's Monte-Carlo return minus baseline) over fold
+    k's trajectories with critic k's values; critic k is fitted only on the other folds' discounted returns. With
+    K > 1 the advantages are normalised over the whole rollout (``normalize_advantage``), not per minibatch. The
+    policy's own value head is trained by the base algorithm as usual, bootstraps the fold critics' return targets
+    where the rollout cuts a trajectory, and is what ``predict_values`` returns. The fold critics and their
+    optimiser are saved with the model.
+"""
+
+
+class KFoldPPO(KFoldMixin, PPO):
+    __doc__ = "PPO with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
+
+
+class KFoldTRPO(KFoldMixin, TRPO):
+    __doc__ = "sb3-contrib TRPO with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
+
+
+class KFoldNPG(KFoldMixin, NPG):
+    __doc__ = "Truncated NPG with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
