@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sb3_pgx import NPG, PPG, VPG, AdaptiveKLPPO
+from sb3_pgx import NPG, PPG, VPG, AdaptiveKLPPO, KFoldNPG, KFoldPPO, KFoldTRPO
 
 #: name -> (class, keyword arguments for a quick run on the toy environments)
 ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
@@ -16,4 +16,10 @@ ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
     "vpg": (VPG, dict(n_steps=32, batch_size=16, n_critic_updates=2)),
     "ppo_kl": (AdaptiveKLPPO, dict(n_steps=32, batch_size=16, n_epochs=2)),
     "ppo_kl_clip": (AdaptiveKLPPO, dict(n_steps=32, batch_size=16, n_epochs=2, clip_range=0.2)),
+    "ppo_kfold": (KFoldPPO, dict(n_steps=32, batch_size=16, n_epochs=2, n_folds=2, n_baseline_epochs=2)),
+    "trpo_kfold": (
+        KFoldTRPO,
+        dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=2, fold_aggregation="parameters", n_baseline_epochs=2),
+    ),
+    "npg_kfold": (KFoldNPG, dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=3, n_baseline_epochs=2)),
 }
