@@ -29,20 +29,41 @@ def _algo_from_argv(argv: Sequence[str]) -> str:
     return "ppo"
 
 
+def _env_from_argv(argv: Sequence[str]) -> str | None:
+    for i, arg in enumerate(argv):
+        if arg == "--env" and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith("--env="):
+            return arg.split("=", 1)[1]
+    return None
+
+
 def _has_conf_file(argv: Sequence[str]) -> bool:
     return any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
-    """Append ``--conf-file`` pointing at our bundled YAML for ``--algo`` unless the user gave one."""
-    from sb3_pgx.zoo import bundled_hyperparams
+    """Append ``--conf-file`` pointing at our bundled YAML for ``--algo`` unless the user gave one.
+
+    For an algorithm that rl-zoo3 also ships a file for (e.g. ``ppo``, ``ddpg``), ours is used only when it has an
+    entry for ``--env`` (or a ``default``); every other env keeps the zoo's own settings.
+    """
+    import yaml
+
+    from sb3_pgx.zoo import ZOO_ALGOS, bundled_hyperparams
 
     args = list(argv)
-    if not _has_conf_file(args):
-        conf = bundled_hyperparams(_algo_from_argv(args))
-        if conf is not None:
-            args += ["--conf-file", str(conf)]
-    return args
+    if _has_conf_file(args):
+        return args
+    algo = _algo_from_argv(args)
+    conf = bundled_hyperparams(algo)
+    if conf is None:
+        return args
+    if algo not in ZOO_ALGOS:
+        entries = yaml.safe_load(conf.read_text()) or {}
+        if _env_from_argv(args) not in entries and "default" not in entries:
+            return args
+    return [*args, "--conf-file", str(conf)]
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -91,3 +91,14 @@ def test_bad_command_lines_get_clear_errors(tmp_path, args, message):
     result = run_cli(*args, "-f", str(tmp_path), cwd=tmp_path) if args[0] == "train" else run_cli(*args, cwd=tmp_path)
     assert result.returncode != 0
     assert message in result.stderr
+
+
+def test_shared_algo_file_only_used_for_its_own_envs(tmp_path, monkeypatch):
+    """Our ppo.yml/ddpg.yml (path-following entries) must not shadow the zoo's settings for other envs."""
+    import sb3_pgx.zoo
+
+    ours = tmp_path / "ppo.yml"
+    ours.write_text("PathFollowing-v0:\n  policy: 'MlpPolicy'\n  n_timesteps: !!float 1e5\n")
+    monkeypatch.setattr(sb3_pgx.zoo, "bundled_hyperparams", lambda algo: ours if algo == "ppo" else None)
+    assert with_default_conf_file(["--algo", "ppo", "--env", "CartPole-v1"]) == ["--algo", "ppo", "--env", "CartPole-v1"]
+    assert with_default_conf_file(["--algo", "ppo", "--env", "PathFollowing-v0"])[-1] == str(ours)
