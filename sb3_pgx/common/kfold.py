@@ -241,7 +241,7 @@ class KFoldMixin(_MixinBase):
         return state_dicts, torch_vars
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_fold_rng", "fold_critics", "fold_critic_optimizer"]  # type: ignore[misc]
+        return [*super()._excluded_save_params(), "_fold_rng"]  # type: ignore[misc]
 
     def learn(
         self,
@@ -274,12 +274,12 @@ class KFoldMixin(_MixinBase):
         )
         fold_of = fold_index_grid(folds, n_steps, n_envs)
         targets = self._return_targets(folds)
-        self.fold_losses = self._fit_fold_critics(fold_of, targets)
+        baseline_losses = self._fit_fold_critics(fold_of, targets)
         advantages = self._fold_advantages(folds)
 
         self.logger.record("train/fold_fallback", float(fallback))
         self.logger.record("train/fold_sizes_min", int(np.bincount(fold_of.ravel(), minlength=self.n_folds).min()))
-        self.logger.record("train/baseline_loss", float(np.mean(self.fold_losses)))
+        self.logger.record("train/baseline_loss", float(np.mean(baseline_losses)) if baseline_losses else float("nan"))
         if self.fold_aggregation == "gradient":
             self._train_gradient_average(advantages, fold_of)
         else:

@@ -15,7 +15,7 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance, up
 from torch.nn import functional as F
 
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
-from sb3_pgx.common.utils import check_int, normalized
+from sb3_pgx.common.utils import check_int, check_positive, normalized
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
 
@@ -141,19 +141,14 @@ class PPG(PPO):
             check_int("aux_batch_size", aux_batch_size, 1)
         if normalize_advantage and batch_size < 2:
             raise ValueError("batch_size must be > 1 when normalize_advantage=True (advantages are normalised per minibatch)")
-        if not float(beta_clone) >= 0:
-            raise ValueError(f"beta_clone must be >= 0, got {beta_clone}")
+        check_positive("beta_clone", beta_clone, allow_zero=True)
         if arch not in ARCHITECTURES:
             raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
-        if isinstance(clip_range, (float, int)) and clip_range <= 0:
-            raise ValueError(f"clip_range must be > 0, got {clip_range}")
-        if isinstance(clip_range_vf, (float, int)) and clip_range_vf <= 0:
-            raise ValueError(f"clip_range_vf must be > 0 or None, got {clip_range_vf}")
-        if target_kl is not None and target_kl <= 0:
-            raise ValueError(f"target_kl must be > 0 or None, got {target_kl}")
-        for name, value in (("learning_rate", learning_rate), ("aux_learning_rate", aux_learning_rate)):
-            if isinstance(value, (float, int)) and value <= 0:
-                raise ValueError(f"{name} must be > 0, got {value}")
+        check_positive("clip_range", clip_range)
+        check_positive("clip_range_vf", clip_range_vf, allow_none=True)
+        check_positive("target_kl", target_kl, allow_none=True)
+        check_positive("learning_rate", learning_rate)
+        check_positive("aux_learning_rate", aux_learning_rate, allow_none=True)
 
         policy_kwargs = dict(policy_kwargs or {})
         if policy_kwargs.setdefault("arch", arch) != arch:
@@ -171,37 +166,34 @@ class PPG(PPO):
         self._phase_iteration = 0
         self._n_aux_phases = 0
 
-        with warnings.catch_warnings():
-            # PPO's advice on truncated minibatches also applies, but is emitted below with our wording
-            warnings.filterwarnings("ignore", message="You have specified a mini-batch size")
-            super().__init__(
-                policy,
-                env,
-                learning_rate=learning_rate,
-                n_steps=n_steps,
-                batch_size=batch_size,
-                n_epochs=n_epochs,
-                gamma=gamma,
-                gae_lambda=gae_lambda,
-                clip_range=clip_range,
-                clip_range_vf=clip_range_vf,
-                normalize_advantage=normalize_advantage,
-                ent_coef=ent_coef,
-                vf_coef=vf_coef,
-                max_grad_norm=max_grad_norm,
-                use_sde=use_sde,
-                sde_sample_freq=sde_sample_freq,
-                rollout_buffer_class=rollout_buffer_class,
-                rollout_buffer_kwargs=rollout_buffer_kwargs,
-                target_kl=target_kl,
-                stats_window_size=stats_window_size,
-                tensorboard_log=tensorboard_log,
-                policy_kwargs=policy_kwargs,
-                verbose=verbose,
-                seed=seed,
-                device=device,
-                _init_setup_model=False,
-            )
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            n_steps=n_steps,
+            batch_size=batch_size,
+            n_epochs=n_epochs,
+            gamma=gamma,
+            gae_lambda=gae_lambda,
+            clip_range=clip_range,
+            clip_range_vf=clip_range_vf,
+            normalize_advantage=normalize_advantage,
+            ent_coef=ent_coef,
+            vf_coef=vf_coef,
+            max_grad_norm=max_grad_norm,
+            use_sde=use_sde,
+            sde_sample_freq=sde_sample_freq,
+            rollout_buffer_class=rollout_buffer_class,
+            rollout_buffer_kwargs=rollout_buffer_kwargs,
+            target_kl=target_kl,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+        )
         if self.env is not None:
             rollout_size = self.n_steps * self.env.num_envs
             if batch_size > rollout_size:
