@@ -26,13 +26,19 @@ ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
 
 
 def register_algorithms() -> None:
-    """Add our algorithms to rl-zoo3's ``ALGOS`` registry (idempotent)."""
+    """Add our algorithms to rl-zoo3's ``ALGOS`` registry and their Optuna samplers to its tuning registries."""
     import rl_zoo3
+    import rl_zoo3.hyperparams_opt
     import rl_zoo3.utils
+
+    from sb3_pgx.samplers import SAMPLERS, zoo_sampler
 
     for key, algo_class in ZOO_ALGOS.items():
         rl_zoo3.ALGOS[key] = algo_class
         rl_zoo3.utils.ALGOS[key] = algo_class
+    for key, (_, convert) in SAMPLERS.items():
+        rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER[key] = zoo_sampler(key)
+        rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER[key] = convert  # type: ignore[assignment]
 
 
 def hyperparams_dir() -> Path:

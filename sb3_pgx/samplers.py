@@ -1,0 +1,148 @@
+"""Optuna hyperparameter samplers (and their converters) for rl-zoo3's ``-optimize`` mode.
+
+rl-zoo3 calls ``HYPERPARAMS_SAMPLER[algo](trial, n_actions, n_envs, additional_args)`` to get constructor keywords for
+a trial, and ``HYPERPARAMS_CONVERTER[algo](trial.params)`` to rebuild them from a stored trial (``--trial-id``). Each
+algorithm here has a function that draws the raw trial parameters and a converter that turns raw parameters into
+keywords the class accepts (batch sizes are clamped so that every sampled configuration is valid).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import optuna
+from rl_zoo3.hyperparams_opt import convert_onpolicy_params
+
+Params = dict[str, Any]
+
+
+# ---------------------------------------------------------------------- shared parts
+def _suggest_rollout(trial: optuna.Trial) -> None:
+    """Rollout and network parameters every on-policy sampler shares (rl-zoo3's names and ranges)."""
+    trial.suggest_int("n_steps_pow", 5, 11)
+    trial.suggest_int("batch_size_pow", 5, 9)
+    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
+    trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.1, log=True)
+    trial.suggest_float("learning_rate", 1e-5, 3e-3, log=True)
+    trial.suggest_categorical("net_arch", ["tiny", "small", "medium"])
+    trial.suggest_categorical("activation_fn", ["tanh", "relu"])
+
+
+def _suggest_ppo(trial: optuna.Trial) -> None:
+    _suggest_rollout(trial)
+    trial.suggest_float("ent_coef", 1e-8, 0.05, log=True)
+    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+    trial.suggest_categorical("n_epochs", [1, 2, 4, 10])
+    trial.suggest_float("max_grad_norm", 0.3, 2.0)
+
+
+def _suggest_trpo(trial: optuna.Trial) -> None:
+    _suggest_rollout(trial)
+    trial.suggest_int("n_critic_updates", 5, 30)
+    trial.suggest_int("cg_max_steps", 5, 25)
+    trial.suggest_float("target_kl", 0.002, 0.05, log=True)
+
+
+def _convert_rollout(params: Params, keys: tuple[str, ...]) -> Params:
+    """rl-zoo3's on-policy conversion of the shared part, then a batch size no larger than a rollout."""
+    shared = ("n_steps_pow", "batch_size_pow", "one_minus_gamma", "one_minus_gae_lambda", "learning_rate", "net_arch")
+    kwargs = convert_onpolicy_params({k: params[k] for k in (*shared, "activation_fn")})
+    kwargs["batch_size"] = min(kwargs["batch_size"], kwargs["n_steps"])  # n_steps * n_envs >= n_steps
+    kwargs.update({k: params[k] for k in keys})
+    return kwargs
+
+
+PPO_KEYS = ("ent_coef", "clip_range", "n_epochs", "max_grad_norm")
+TRPO_KEYS = ("n_critic_updates", "cg_max_steps", "target_kl")
+
+
+# ---------------------------------------------------------------------- per algorithm
+def suggest_ppg(trial: optuna.Trial) -> None:
+    _suggest_ppo(trial)
+    trial.suggest_categorical("n_value_epochs", [1, 2, 4, 10])
+    trial.suggest_categorical("n_policy_iterations", [1, 2, 4, 8, 16])
+    trial.suggest_categorical("n_aux_epochs", [2, 4, 6, 9])
+    trial.suggest_float("beta_clone", 0.1, 10.0, log=True)
+    trial.suggest_int("aux_batch_size_pow", 6, 11)
+
+
+def convert_ppg(params: Params) -> Params:
+    kwargs = _convert_rollout(params, (*PPO_KEYS, "n_value_epochs", "n_policy_iterations", "n_aux_epochs", "beta_clone"))
+    kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], kwargs["n_steps"] * kwargs["n_policy_iterations"])
+    return kwargs
+
+
+def suggest_ppo_kl(trial: optuna.Trial) -> None:
+    _suggest_ppo(trial)
+    trial.suggest_float("kl_target", 0.001, 0.05, log=True)
+    trial.suggest_categorical("kl_clip", ["none", "clip"])
+
+
+def convert_ppo_kl(params: Params) -> Params:
+    kwargs = _convert_rollout(params, (*PPO_KEYS, "kl_target"))
+    if params["kl_clip"] == "none":
+        kwargs["clip_range"] = None
+    return kwargs
+
+
+def convert_npg(params: Params) -> Params:
+    return _convert_rollout(params, TRPO_KEYS)
+
+
+def suggest_vpg(trial: optuna.Trial) -> None:
+    _suggest_rollout(trial)
+    trial.suggest_float("vf_learning_rate", 1e-4, 3e-3, log=True)
+    trial.suggest_int("n_critic_updates", 1, 30)
+    trial.suggest_float("ent_coef", 1e-8, 0.05, log=True)
+
+
+def convert_vpg(params: Params) -> Params:
+    return _convert_rollout(params, ("vf_learning_rate", "n_critic_updates", "ent_coef"))
+
+
+def _with_folds(suggest: Callable[[optuna.Trial], None]) -> Callable[[optuna.Trial], None]:
+    def suggest_kfold(trial: optuna.Trial) -> None:
+        suggest(trial)
+        trial.suggest_categorical("n_folds", [1, 2, 4])
+        trial.suggest_categorical("fold_aggregation", ["gradient", "parameters"])
+        trial.suggest_int("n_baseline_epochs", 1, 20)
+
+    return suggest_kfold
+
+
+def _convert_folds(convert: Callable[[Params], Params]) -> Callable[[Params], Params]:
+    def convert_kfold(params: Params) -> Params:
+        kwargs = convert(params)
+        kwargs.update({k: params[k] for k in ("n_folds", "fold_aggregation", "n_baseline_epochs")})
+        return kwargs
+
+    return convert_kfold
+
+
+def convert_ppo(params: Params) -> Params:
+    return _convert_rollout(params, PPO_KEYS)
+
+
+#: zoo key -> (suggest raw parameters, convert raw parameters to keywords)
+SAMPLERS: dict[str, tuple[Callable[[optuna.Trial], None], Callable[[Params], Params]]] = {
+    "ppg": (suggest_ppg, convert_ppg),
+    "npg": (_suggest_trpo, convert_npg),
+    "vpg": (suggest_vpg, convert_vpg),
+    "ppo_kl": (suggest_ppo_kl, convert_ppo_kl),
+    "ppo_kfold": (_with_folds(_suggest_ppo), _convert_folds(convert_ppo)),
+    "trpo_kfold": (_with_folds(_suggest_trpo), _convert_folds(convert_npg)),
+    "npg_kfold": (_with_folds(_suggest_trpo), _convert_folds(convert_npg)),
+}
+
+
+def zoo_sampler(algo: str) -> Callable[..., Params]:
+    """The function rl-zoo3 calls for a trial: ``sampler(trial, n_actions, n_envs, additional_args)``."""
+    suggest, convert = SAMPLERS[algo]
+
+    def sample(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Params:
+        suggest(trial)
+        return convert(trial.params)
+
+    sample.__name__ = f"sample_{algo}_params"
+    return sample
