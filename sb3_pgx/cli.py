@@ -16,6 +16,7 @@ USAGE = """usage: python -m sb3_pgx <command> [zoo options]
 commands:
   train   train an agent (rl-zoo3 train; see `python -m sb3_pgx train --help`)
   enjoy   run a trained agent (rl-zoo3 enjoy; see `python -m sb3_pgx enjoy --help`)
+  evaluate MODEL.zip --env ENV  load any saved model (ours or SB3's) and print its mean return
 """
 
 
@@ -87,6 +88,10 @@ def main(argv: Sequence[str] | None = None) -> None:
 
         sys.argv = ["sb3_pgx enjoy", *rest]
         enjoy()
+    elif command == "evaluate":
+        from sb3_pgx.evaluate import main as evaluate_main
+
+        sys.exit(evaluate_main(rest))
     else:
         print(f"sb3_pgx: unknown command {command!r}\n\n{USAGE}", file=sys.stderr)
         sys.exit(2)
