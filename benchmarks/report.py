@@ -23,6 +23,8 @@ import matplotlib
 import numpy as np
 from grid import RunSpec
 
+from sb3_pgx.plotting import fmt_steps, plot_learning_curves
+
 matplotlib.use("Agg")  # before pyplot is imported (in plot_env): no display needed
 
 BENCHMARKS_DIR = Path(__file__).resolve().parent
@@ -179,15 +181,6 @@ def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, Algo
 # Formatting
 
 
-def fmt_steps(steps: float) -> str:
-    """``950``, ``412k``, ``1.25M``."""
-    if steps >= 1e6:
-        return f"{steps / 1e6:.3g}M"
-    if steps >= 1e3:
-        return f"{steps / 1e3:.3g}k"
-    return f"{steps:.0f}"
-
-
 def fmt_mean_std(values: np.ndarray) -> str:
     return f"{values.mean():.1f} ± {values.std():.1f}" if len(values) else "—"
 
@@ -225,43 +218,10 @@ def mean_or_none(values: list[int]) -> float | None:
 # Curves
 
 
-def align_curves(runs: list[RunResult]) -> tuple[np.ndarray, np.ndarray]:
-    """Evaluation curves of ``runs`` on common timesteps: (timesteps, returns of shape (n_runs, n_timesteps)).
-
-    Runs of one algo normally share their evaluation timesteps; otherwise the curves are linearly interpolated on the
-    union of timesteps, up to the end of the shortest run.
-    """
-    end = min(run.timesteps[-1] for run in runs)
-    steps = np.unique(np.concatenate([run.timesteps[run.timesteps <= end] for run in runs]))
-    return steps, np.stack([np.interp(steps, run.timesteps, run.returns) for run in runs])
-
-
 def plot_env(env: str, summaries: dict[str, AlgoSummary], threshold: float | None, title: str, path: Path) -> bool:
     """Mean ± std (over seeds) of the evaluation return vs timesteps, one line per algo; False if nothing to plot."""
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import FuncFormatter
-
-    with_runs = [summary for summary in summaries.values() if summary.runs]
-    if not with_runs:
-        return False
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for summary in with_runs:
-        steps, curves = align_curves(summary.runs)
-        mean, std = curves.mean(axis=0), curves.std(axis=0)
-        (line,) = ax.plot(steps, mean, label=f"{summary.algo} ({len(summary.runs)} seeds)")
-        ax.fill_between(steps, mean - std, mean + std, color=line.get_color(), alpha=0.2, linewidth=0)
-    if threshold is not None:
-        ax.axhline(threshold, color="grey", linestyle="--", linewidth=1, label=f"threshold {threshold:g}")
-    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: fmt_steps(x) if x > 0 else "0"))
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("evaluation return (deterministic)")
-    ax.set_title(f"{title}: mean ± std over seeds")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return True
+    groups = {s.algo: [(run.timesteps, run.returns) for run in s.runs] for s in summaries.values()}
+    return plot_learning_curves(groups, title, path, threshold)
 
 
 # ---------------------------------------------------------------------------------------------------------------------

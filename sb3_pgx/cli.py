@@ -17,6 +17,7 @@ commands:
   train   train an agent (rl-zoo3 train; see `python -m sb3_pgx train --help`)
   enjoy   run a trained agent (rl-zoo3 enjoy; see `python -m sb3_pgx enjoy --help`)
   evaluate MODEL.zip --env ENV  load any saved model (ours or SB3's) and print its mean return
+  plot    learning curves (mean ± std over seeds) from rl-zoo3 logs to PNG
 """
 
 
@@ -92,6 +93,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         from sb3_pgx.evaluate import main as evaluate_main
 
         sys.exit(evaluate_main(rest))
+    elif command == "plot":
+        from sb3_pgx.plotting import main as plot_main
+
+        sys.exit(plot_main(rest))
     else:
         print(f"sb3_pgx: unknown command {command!r}\n\n{USAGE}", file=sys.stderr)
         sys.exit(2)
