@@ -1,5 +1,6 @@
 """sb3-pgx: advanced policy-gradient methods for Stable-Baselines3."""
 
+from sb3_pgx.acktr import ACKTR
 from sb3_pgx.kfold import KFoldNPG, KFoldPPO, KFoldTRPO
 from sb3_pgx.npg import NPG
 from sb3_pgx.ppg import PPG
@@ -7,4 +8,4 @@ from sb3_pgx.ppo_kl import AdaptiveKLPPO
 from sb3_pgx.version import __version__
 from sb3_pgx.vpg import VPG
 
-__all__ = ["NPG", "PPG", "VPG", "AdaptiveKLPPO", "KFoldNPG", "KFoldPPO", "KFoldTRPO", "__version__"]
+__all__ = ["ACKTR", "NPG", "PPG", "VPG", "AdaptiveKLPPO", "KFoldNPG", "KFoldPPO", "KFoldTRPO", "__version__"]

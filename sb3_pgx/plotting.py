@@ -7,7 +7,7 @@ Curves are the deterministic evaluations rl-zoo3's EvalCallback writes (``evalua
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -60,7 +60,9 @@ def align_curves(curves: Sequence[Curve]) -> tuple[np.ndarray, np.ndarray]:
     return common, np.stack([np.interp(common, steps, returns) for steps, returns in curves])
 
 
-def plot_learning_curves(groups: dict[str, Sequence[Curve]], title: str, path: Path, threshold: float | None = None) -> bool:
+def plot_learning_curves(
+    groups: Mapping[str, Sequence[Curve]], title: str, path: Path, threshold: float | None = None
+) -> bool:
     """One line per group (mean ± std band over its runs) to a PNG; False if there is nothing to plot."""
     import matplotlib
 

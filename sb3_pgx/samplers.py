@@ -124,6 +124,25 @@ def convert_ppo(params: Params) -> Params:
     return _convert_rollout(params, PPO_KEYS)
 
 
+def suggest_acktr(trial: optuna.Trial) -> None:
+    trial.suggest_int("n_steps_pow", 3, 8)
+    trial.suggest_float("one_minus_gamma", 0.0001, 0.03, log=True)
+    trial.suggest_float("one_minus_gae_lambda", 0.0001, 0.1, log=True)
+    trial.suggest_float("learning_rate", 0.01, 1.0, log=True)
+    trial.suggest_float("kl_clip", 1e-4, 1e-2, log=True)
+    trial.suggest_float("kfac_damping", 1e-3, 1e-1, log=True)
+    trial.suggest_float("ent_coef", 1e-8, 0.05, log=True)
+    trial.suggest_categorical("net_arch", ["tiny", "small", "medium"])
+    trial.suggest_categorical("activation_fn", ["tanh", "relu"])
+
+
+def convert_acktr(params: Params) -> Params:
+    raw = {**params, "batch_size_pow": params["n_steps_pow"]}  # ACKTR has no minibatches
+    kwargs = _convert_rollout(raw, ("kl_clip", "kfac_damping", "ent_coef"))
+    del kwargs["batch_size"]
+    return kwargs
+
+
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)
 SAMPLERS: dict[str, tuple[Callable[[optuna.Trial], None], Callable[[Params], Params]]] = {
     "ppg": (suggest_ppg, convert_ppg),
@@ -133,6 +152,7 @@ SAMPLERS: dict[str, tuple[Callable[[optuna.Trial], None], Callable[[Params], Par
     "ppo_kfold": (_with_folds(_suggest_ppo), _convert_folds(convert_ppo)),
     "trpo_kfold": (_with_folds(_suggest_trpo), _convert_folds(convert_npg)),
     "npg_kfold": (_with_folds(_suggest_trpo), _convert_folds(convert_npg)),
+    "acktr": (suggest_acktr, convert_acktr),
 }
 
 

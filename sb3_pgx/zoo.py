@@ -22,6 +22,7 @@ ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
     "ppo_kfold": sb3_pgx.KFoldPPO,
     "trpo_kfold": sb3_pgx.KFoldTRPO,
     "npg_kfold": sb3_pgx.KFoldNPG,
+    "acktr": sb3_pgx.ACKTR,
 }
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sb3_pgx import NPG, PPG, VPG, AdaptiveKLPPO, KFoldNPG, KFoldPPO, KFoldTRPO
+from sb3_pgx import ACKTR, NPG, PPG, VPG, AdaptiveKLPPO, KFoldNPG, KFoldPPO, KFoldTRPO
 
 #: name -> (class, keyword arguments for a quick run on the toy environments)
 ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
@@ -21,5 +21,6 @@ ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
         KFoldTRPO,
         dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=2, fold_aggregation="parameters", n_baseline_epochs=2),
     ),
+    "acktr": (ACKTR, dict(n_steps=32)),
     "npg_kfold": (KFoldNPG, dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=3, n_baseline_epochs=2)),
 }

@@ -16,7 +16,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sb3_pgx.evaluate import detect_algorithm, evaluate, known_algorithms, saved_attributes
 from tests.algos import ALGO_CASES
 
-OURS = {"ppg", "npg", "vpg", "ppo_kl", "ppo_kfold", "trpo_kfold", "npg_kfold"}
+OURS = {"ppg", "npg", "vpg", "ppo_kl", "ppo_kfold", "trpo_kfold", "npg_kfold", "acktr"}
 
 
 @pytest.mark.parametrize("name", sorted(OURS))

@@ -1,0 +1,76 @@
+# rl-zoo3-format hyperparameters for sb3_pgx.ACKTR (key: acktr).
+# Rollouts follow rl-zoo3's A2C entries (MuJoCo -v5 from -v4); learning rate 0.25 and kl_clip 0.001 are the paper's
+# (0.003 on CartPole-v1, measured better there). Not tuned beyond CartPole: the ACKTR benchmark is pending.
+CartPole-v1:
+  n_envs: 8
+  n_timesteps: 500000.0
+  policy: MlpPolicy
+  ent_coef: 0.0
+  learning_rate: 0.25
+  kl_clip: 0.003
+  gae_lambda: 0.95
+Acrobot-v1:
+  normalize: true
+  n_envs: 16
+  n_timesteps: 500000.0
+  policy: MlpPolicy
+  ent_coef: 0.0
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+Pendulum-v1:
+  normalize: true
+  n_envs: 8
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  ent_coef: 0.0
+  n_steps: 8
+  gamma: 0.9
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+LunarLander-v3:
+  n_envs: 8
+  n_timesteps: 200000.0
+  policy: MlpPolicy
+  gamma: 0.995
+  n_steps: 5
+  ent_coef: 1.0e-05
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+LunarLanderContinuous-v3:
+  normalize: true
+  n_envs: 4
+  n_timesteps: 5000000.0
+  policy: MlpPolicy
+  ent_coef: 0.0
+  n_steps: 8
+  gamma: 0.99
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+Hopper-v5:
+  normalize: true
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_envs: 8
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+Walker2d-v5:
+  normalize: true
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_envs: 8
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95
+HalfCheetah-v5:
+  normalize: true
+  n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_envs: 8
+  learning_rate: 0.25
+  kl_clip: 0.001
+  gae_lambda: 0.95

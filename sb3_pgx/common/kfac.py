@@ -1,0 +1,178 @@
+"""K-FAC: a Kronecker-factored approximation of the Fisher for Linear and Conv2d layers (Martens & Grosse 2015).
+
+For a layer with input a (a constant 1 appended for the bias) and back-propagated output gradient g, the Fisher
+block of its weights is approximated by E[a aᵀ] ⊗ E[g gᵀ] =: A ⊗ G, so (A ⊗ G + λI)⁻¹ vec(∇W) is cheap in the
+eigenbases of A and G. A and G are running averages gathered on *sampled-Fisher* targets (the caller back-propagates
+a loss whose targets are drawn from the model, e.g. actions sampled from the policy), not on the training loss.
+Parameters outside Linear/Conv2d layers (such as a state-independent log-std) are not preconditioned.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import torch as th
+from torch import nn
+from torch.nn import functional as F
+
+SUPPORTED = (nn.Linear, nn.Conv2d)
+
+
+def _with_bias_column(a: th.Tensor, module: Any) -> th.Tensor:
+    return th.cat([a, a.new_ones(a.shape[0], 1)], dim=1) if module.bias is not None else a
+
+
+def _layer_inputs(module: Any, x: th.Tensor) -> th.Tensor:
+    """Per-position layer inputs as rows (im2col patches for a convolution), bias column appended."""
+    if isinstance(module, nn.Conv2d):
+        patches = F.unfold(x, module.kernel_size, module.dilation, module.padding, module.stride)  # type: ignore[arg-type]  # (B, C*k*k, L)
+        a = patches.transpose(1, 2).reshape(-1, patches.shape[1])
+    else:
+        a = x.reshape(-1, x.shape[-1])
+    return _with_bias_column(a, module)
+
+
+def _layer_output_grads(module: Any, g: th.Tensor) -> th.Tensor:
+    if isinstance(module, nn.Conv2d):
+        return g.permute(0, 2, 3, 1).reshape(-1, g.shape[1])
+    return g.reshape(-1, g.shape[-1])
+
+
+def _flat_grad(module: Any) -> th.Tensor | None:
+    """The layer's gradient as one (out, in[+1]) matrix (bias as the last column)."""
+    weight = module.weight
+    if weight.grad is None:
+        return None
+    grad = weight.grad.reshape(weight.shape[0], -1)
+    if module.bias is not None:
+        bias_grad = module.bias.grad if module.bias.grad is not None else th.zeros_like(module.bias)
+        grad = th.cat([grad, bias_grad[:, None]], dim=1)
+    return grad
+
+
+class KFACPreconditioner:
+    """Running Kronecker factors of every Linear/Conv2d layer of ``model`` and the preconditioning they give.
+
+    :param model: the network whose layers are tracked
+    :param damping: λ added to the Kronecker-factored Fisher before inverting it
+    :param stats_decay: running-average factor of A and G (new = decay·old + (1-decay)·batch)
+    :param update_freq: recompute the eigendecompositions every this many ``precondition`` calls
+    """
+
+    def __init__(self, model: nn.Module, damping: float = 0.01, stats_decay: float = 0.95, update_freq: int = 10):
+        self.modules: dict[str, Any] = {name: m for name, m in model.named_modules() if isinstance(m, SUPPORTED)}
+        self.damping = damping
+        self.stats_decay = stats_decay
+        self.update_freq = update_freq
+        self.A: dict[str, th.Tensor] = {}
+        self.G: dict[str, th.Tensor] = {}
+        self.eigen: dict[str, tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]] = {}
+        self.n_stats_updates = 0
+        self.n_preconditions = 0
+        self._recording = False
+        for name, module in self.modules.items():
+            module.register_forward_hook(self._capture(name))
+
+    # ------------------------------------------------------------------ statistics
+    def _capture(self, name: str) -> Any:
+        """Forward hook: while recording, keep the layer input and catch the gradient of its output."""
+
+        def hook(module: nn.Module, inputs: tuple[th.Tensor, ...], output: th.Tensor) -> None:
+            if self._recording and output.requires_grad:
+                x = inputs[0].detach()
+                output.register_hook(lambda grad: self._accumulate(name, module, x, grad.detach()))
+
+        return hook
+
+    def _accumulate(self, name: str, module: nn.Module, x: th.Tensor, grad_output: th.Tensor) -> None:
+        a = _layer_inputs(module, x)
+        batch = x.shape[0]
+        # the sampled-Fisher loss is a mean over the batch: scale back to per-sample output gradients
+        g = _layer_output_grads(module, grad_output) * batch
+        a_cov = a.T @ a / a.shape[0]
+        g_cov = g.T @ g / g.shape[0]
+        if name not in self.A:
+            self.A[name], self.G[name] = a_cov, g_cov
+        else:
+            self.A[name].mul_(self.stats_decay).add_(a_cov, alpha=1 - self.stats_decay)
+            self.G[name].mul_(self.stats_decay).add_(g_cov, alpha=1 - self.stats_decay)
+
+    @contextmanager
+    def record(self) -> Iterator[None]:
+        """Within this context, forward and backward passes feed the factor statistics."""
+        self._recording = True
+        try:
+            yield
+        finally:
+            self._recording = False
+            self.n_stats_updates += 1
+
+    # ------------------------------------------------------------------ preconditioning
+    def _refresh(self) -> bool:
+        """Eigendecompositions of the factors; False (with a warning) on non-finite factors or a failed solve."""
+        eigen = {}
+        for name in self.A:
+            a, g = self.A[name], self.G[name]
+            if not (th.isfinite(a).all() and th.isfinite(g).all()):
+                warnings.warn(f"K-FAC: non-finite factor statistics in {name!r}")
+                return False
+            try:
+                d_a, q_a = th.linalg.eigh(a.double())
+                d_g, q_g = th.linalg.eigh(g.double())
+            except RuntimeError as error:  # torch.linalg.LinAlgError subclasses RuntimeError
+                warnings.warn(f"K-FAC: eigendecomposition failed in {name!r}: {error}")
+                return False
+            eigen[name] = (d_a.clamp_min(0).float(), q_a.float(), d_g.clamp_min(0).float(), q_g.float())
+        self.eigen = eigen
+        return True
+
+    def natural_gradients(self) -> dict[str, th.Tensor] | None:
+        """(A ⊗ G + λI)⁻¹ applied to every tracked layer's current gradient, as (out, in[+1]) matrices.
+
+        Returns None when the factors are unusable (the caller then skips the step).
+        """
+        if not self.A:
+            warnings.warn("K-FAC: no factor statistics recorded yet")
+            return None
+        if (self.n_preconditions % self.update_freq == 0 or not self.eigen) and not self._refresh():
+            return None
+        self.n_preconditions += 1
+        result = {}
+        for name, module in self.modules.items():
+            grad = _flat_grad(module)
+            if grad is None or name not in self.eigen:
+                continue
+            d_a, q_a, d_g, q_g = self.eigen[name]
+            rotated = q_g.T @ grad @ q_a
+            result[name] = q_g @ (rotated / (d_g[:, None] * d_a[None, :] + self.damping)) @ q_a.T
+        return result
+
+    def write_gradients(self, natural: dict[str, th.Tensor], scale: float = 1.0) -> None:
+        """Replace the tracked layers' gradients by ``scale`` times their natural gradients."""
+        for name, matrix in natural.items():
+            module = self.modules[name]
+            weight = module.weight
+            if module.bias is not None:
+                weight.grad = (scale * matrix[:, :-1]).reshape(weight.shape).contiguous()
+                module.bias.grad = (scale * matrix[:, -1]).contiguous()
+            else:
+                weight.grad = (scale * matrix).reshape(weight.shape).contiguous()
+
+    # ------------------------------------------------------------------ persistence
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "A": dict(self.A),
+            "G": dict(self.G),
+            "n_stats_updates": self.n_stats_updates,
+            "n_preconditions": self.n_preconditions,
+        }
+
+    def load_state_dict(self, state: dict[str, Any], strict: bool = True) -> None:
+        self.A = {k: v.clone() for k, v in state["A"].items()}
+        self.G = {k: v.clone() for k, v in state["G"].items()}
+        self.n_stats_updates = int(state["n_stats_updates"])
+        self.n_preconditions = int(state["n_preconditions"])
+        self.eigen = {}  # recomputed from the loaded factors at the next step

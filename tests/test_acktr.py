@@ -1,0 +1,145 @@
+"""ACKTR and the K-FAC preconditioner: exactness of the factorisation, natural direction, trust region, robustness."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+from torch import nn
+
+from sb3_pgx.acktr import ACKTR
+from sb3_pgx.common.kfac import KFACPreconditioner
+
+
+def softmax_layer(n_in=3, n_out=4, seed=0):
+    th.manual_seed(seed)
+    layer = nn.Linear(n_in, n_out)
+    with th.no_grad():
+        layer.weight.mul_(2.0)
+    return layer
+
+
+def sampled_fisher(layer, kfac, obs, n_samples):
+    """Feed K-FAC with n_samples actions sampled from the softmax policy at ``obs`` (rows)."""
+    with kfac.record():
+        logits = layer(obs.repeat(n_samples, 1))
+        dist = th.distributions.Categorical(logits=logits)
+        (-dist.log_prob(dist.sample()).mean()).backward()
+    layer.zero_grad()
+
+
+def exact_fisher(layer, obs):
+    """E_s E_{a~π}[vec(∇θ log π) vec(∇θ log π)ᵀ] with θ = [W | b] row-major, actions enumerated exactly."""
+    n_out = layer.out_features
+    fisher = 0
+    for s in obs:
+        probs = th.softmax(layer(s), -1).detach()
+        for a in range(n_out):
+            layer.zero_grad()
+            th.log_softmax(layer(s), -1)[a].backward()
+            score = th.cat([layer.weight.grad, layer.bias.grad[:, None]], dim=1).reshape(-1)
+            fisher = fisher + probs[a] * th.outer(score, score)
+    layer.zero_grad()
+    return fisher / len(obs)
+
+
+def test_kfac_block_equals_exact_fisher_for_one_layer_and_one_input():
+    layer = softmax_layer()
+    kfac = KFACPreconditioner(layer, damping=1e-3, stats_decay=0.0)
+    obs = th.tensor([[0.5, -1.0, 2.0]])
+    sampled_fisher(layer, kfac, obs, n_samples=200_000)
+    a, g = kfac.A[""], kfac.G[""]
+    kron = th.kron(g, a)  # row-major vec of the (out, in+1) gradient matrix
+    exact = exact_fisher(layer, obs)
+    assert float((kron - exact).abs().max() / exact.abs().max()) < 0.03
+
+
+def test_preconditioned_step_points_along_exact_natural_gradient():
+    layer = softmax_layer(seed=1)
+    kfac = KFACPreconditioner(layer, damping=1e-2, stats_decay=0.0)
+    obs = th.randn(6, 3, generator=th.Generator().manual_seed(2))
+    sampled_fisher(layer, kfac, obs, n_samples=20_000)
+    # a policy-gradient-like loss on the same states
+    logits = layer(obs)
+    (-(th.log_softmax(logits, -1)[:, 0] * th.linspace(-1, 1, 6)).mean()).backward()
+    grad = th.cat([layer.weight.grad, layer.bias.grad[:, None]], dim=1).reshape(-1)
+    natural = kfac.natural_gradients()[""].reshape(-1)
+    exact = th.linalg.solve(exact_fisher(layer, obs) + 1e-2 * th.eye(grad.numel()), grad)
+    cosine = th.nn.functional.cosine_similarity(natural, exact, dim=0)
+    plain = th.nn.functional.cosine_similarity(grad, exact, dim=0)
+    assert cosine > 0.9, (cosine, plain)
+    assert cosine > plain
+
+
+def filled_acktr(**kwargs):
+    model = ACKTR("MlpPolicy", make_vec_env("CartPole-v1", n_envs=4, seed=0), n_steps=32, seed=0, **kwargs)
+    model.learn(4 * 32 * 3)
+    return model
+
+
+def test_trust_region_bounds_the_quadratic_kl_and_measured_kl():
+    from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
+
+    model = filled_acktr(kl_clip=1e-4, momentum=0.0, learning_rate=1.0)
+    assert model.logger.name_to_value["train/kl_estimate"] <= 1e-4 * (1 + 1e-6)
+    # measured KL of one more step (no momentum) stays near the quadratic estimate
+    obs = th.as_tensor(model.rollout_buffer.observations.reshape(-1, 4))
+    with th.no_grad():
+        before = DistributionSnapshot.of(model.policy.get_distribution(obs))
+    model.rollout_buffer.generator_ready = False
+    model.rollout_buffer.observations = model.rollout_buffer.observations.reshape(32, 4, 4)
+    model.train()
+    with th.no_grad():
+        measured = kl_divergence(before, model.policy.get_distribution(obs)).mean().item()
+    assert measured < 5 * 1e-4
+
+
+def test_degenerate_inputs_skip_the_update():
+    model = filled_acktr()
+    before = [p.detach().clone() for p in model.policy.parameters()]
+    model.rollout_buffer.generator_ready = False
+    model.rollout_buffer.observations = model.rollout_buffer.observations.reshape(32, 4, 4)
+    model.rollout_buffer.returns[:] = np.nan
+    with pytest.warns(UserWarning, match="skipped"):
+        model.train()
+    for old, new in zip(before, model.policy.parameters()):
+        assert th.equal(old, new)
+
+
+def test_statistics_survive_save_load(tmp_path):
+    model = filled_acktr()
+    model.save(tmp_path / "acktr.zip")
+    loaded = ACKTR.load(tmp_path / "acktr.zip", env=make_vec_env("CartPole-v1", n_envs=4))
+    assert loaded.kfac.n_stats_updates == model.kfac.n_stats_updates > 0
+    for name in model.kfac.A:
+        th.testing.assert_close(loaded.kfac.A[name], model.kfac.A[name])
+        th.testing.assert_close(loaded.kfac.G[name], model.kfac.G[name])
+    loaded.learn(128, reset_num_timesteps=False)
+    assert loaded.kfac.n_stats_updates > model.kfac.n_stats_updates
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "parameter"),
+    [
+        (dict(kfac_damping=0.0), "kfac_damping"),
+        (dict(stats_decay=1.0), "stats_decay"),
+        (dict(kfac_update_freq=0), "kfac_update_freq"),
+        (dict(kl_clip=-1.0), "kl_clip"),
+        (dict(momentum=1.5), "momentum"),
+        (dict(learning_rate=0.0), "learning_rate"),
+    ],
+)
+def test_bad_configuration_raises(kwargs, parameter):
+    with pytest.raises(ValueError, match=parameter):
+        ACKTR("MlpPolicy", "CartPole-v1", **kwargs)
+
+
+def test_learns_cartpole():
+    import gymnasium as gym
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    model = ACKTR("MlpPolicy", make_vec_env("CartPole-v1", n_envs=8, seed=0), kl_clip=0.003, seed=0)
+    model.learn(60_000)
+    mean_reward, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=10)
+    assert mean_reward >= 300, mean_reward
