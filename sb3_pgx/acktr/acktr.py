@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import torch as th
 from gymnasium import spaces
@@ -19,13 +19,12 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import explained_variance
 from torch.nn import functional as F
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.kfac import KFACPreconditioner
 from sb3_pgx.common.utils import actor_critic_forward, check_int, check_positive, normalized, policy_actions
 
-SelfACKTR = TypeVar("SelfACKTR", bound="ACKTR")
 
-
-class ACKTR(OnPolicyAlgorithm):
+class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
     """
     Actor Critic using Kronecker-Factored Trust Region (ACKTR).
 
@@ -78,6 +77,7 @@ class ACKTR(OnPolicyAlgorithm):
         "MultiInputPolicy": MultiInputActorCriticPolicy,
     }
     policy: ActorCriticPolicy
+    default_log_interval: ClassVar[int] = 100  # as A2C
 
     def __init__(
         self,
@@ -248,21 +248,3 @@ class ACKTR(OnPolicyAlgorithm):
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "kfac"], []
-
-    def learn(
-        self: SelfACKTR,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 100,
-        tb_log_name: str = "ACKTR",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfACKTR:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )

@@ -21,12 +21,11 @@ from __future__ import annotations
 import copy
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
-from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_mlp
@@ -35,6 +34,7 @@ from stable_baselines3.common.utils import obs_as_tensor
 from torch import nn
 from torch.nn import functional as F
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.utils import check_int, check_positive
 
 AGGREGATIONS = ("gradient", "parameters")
@@ -169,13 +169,7 @@ def _take(obs: Any, index: np.ndarray) -> Any:
     return obs[index]
 
 
-if TYPE_CHECKING:
-    _MixinBase = OnPolicyAlgorithm
-else:
-    _MixinBase = object
-
-
-class KFoldMixin(_MixinBase):
+class KFoldMixin(ClassNamedLearn):
     """K-fold baselines on top of an SB3 on-policy algorithm (PPO, sb3-contrib TRPO, NPG).
 
     Must come first in the bases: ``class KFoldPPO(KFoldMixin, PPO)``. Keywords (all others go to the base):
@@ -242,24 +236,6 @@ class KFoldMixin(_MixinBase):
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_fold_rng"]  # type: ignore[misc]
-
-    def learn(
-        self,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 1,
-        tb_log_name: str | None = None,
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> Any:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name or type(self).__name__,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )
 
     # ------------------------------------------------------------------ one iteration
     def train(self) -> None:

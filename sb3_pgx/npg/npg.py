@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Any, ClassVar, NamedTuple, TypeVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 import torch as th
@@ -14,6 +14,7 @@ from stable_baselines3.common.type_aliases import GymEnv, RolloutBufferSamples, 
 from stable_baselines3.common.utils import FloatSchedule, explained_variance
 from torch import nn
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.critic import fit_critic
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.natural import (
@@ -26,8 +27,6 @@ from sb3_pgx.common.natural import (
     set_flat_params,
 )
 from sb3_pgx.common.utils import check_int, check_positive, normalized, policy_actions, subsample
-
-SelfNPG = TypeVar("SelfNPG", bound="NPG")
 
 STEP_MODES = ("kl", "fixed")
 
@@ -43,7 +42,7 @@ class NaturalStep(NamedTuple):
     cg_iterations: int
 
 
-class NPG(TRPO):
+class NPG(ClassNamedLearn, TRPO):
     """
     Natural Policy Gradient (NPG): truncated natural policy gradient without a line search.
 
@@ -267,21 +266,3 @@ class NPG(TRPO):
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "step_size_schedule"]
-
-    def learn(
-        self: SelfNPG,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 1,
-        tb_log_name: str = "NPG",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfNPG:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )

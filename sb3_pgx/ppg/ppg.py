@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
@@ -14,15 +14,14 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
 from torch.nn import functional as F
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.utils import check_int, check_positive, normalized
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
 
-SelfPPG = TypeVar("SelfPPG", bound="PPG")
 
-
-class PPG(PPO):
+class PPG(ClassNamedLearn, PPO):
     """
     Phasic Policy Gradient (PPG).
 
@@ -371,21 +370,3 @@ class PPG(PPO):
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, torch_vars = super()._get_torch_save_params()
         return [*state_dicts, "aux_optimizer"], torch_vars
-
-    def learn(
-        self: SelfPPG,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 1,
-        tb_log_name: str = "PPG",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfPPG:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch as th
@@ -15,6 +15,7 @@ from stable_baselines3.common.type_aliases import GymEnv, RolloutBufferSamples, 
 from stable_baselines3.common.utils import FloatSchedule, explained_variance
 from torch.nn import functional as F
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.utils import (
     actor_critic_forward,
@@ -25,8 +26,6 @@ from sb3_pgx.common.utils import (
     normalized,
     policy_actions,
 )
-
-SelfAdaptiveKLPPO = TypeVar("SelfAdaptiveKLPPO", bound="AdaptiveKLPPO")
 
 
 def adapt_kl_coef(
@@ -54,7 +53,7 @@ class PolicyLoss(NamedTuple):
     clip_fraction: float
 
 
-class AdaptiveKLPPO(PPO):
+class AdaptiveKLPPO(ClassNamedLearn, PPO):
     """
     PPO with an adaptive KL penalty.
 
@@ -308,24 +307,6 @@ class AdaptiveKLPPO(PPO):
         if hasattr(self.policy, "log_std"):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-
-    def learn(
-        self: SelfAdaptiveKLPPO,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 1,
-        tb_log_name: str = "AdaptiveKLPPO",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfAdaptiveKLPPO:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )
 
 
 def _bounds(bounds: Any) -> tuple[float, float]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import torch as th
 from gymnasium import spaces
@@ -18,14 +18,13 @@ from stable_baselines3.common.policies import (
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
 
+from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.critic import fit_critic
 from sb3_pgx.common.natural import actor_parameters, critic_parameters
 from sb3_pgx.common.utils import check_int, check_positive, normalized, policy_actions
 
-SelfVPG = TypeVar("SelfVPG", bound="VPG")
 
-
-class VPG(OnPolicyAlgorithm):
+class VPG(ClassNamedLearn, OnPolicyAlgorithm):
     """
     Vanilla Policy Gradient (VPG) with a learned baseline.
 
@@ -193,21 +192,3 @@ class VPG(OnPolicyAlgorithm):
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "vf_optimizer"], []
-
-    def learn(
-        self: SelfVPG,
-        total_timesteps: int,
-        callback: Any = None,
-        log_interval: int = 1,
-        tb_log_name: str = "VPG",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfVPG:
-        return super().learn(
-            total_timesteps=total_timesteps,
-            callback=callback,
-            log_interval=log_interval,
-            tb_log_name=tb_log_name,
-            reset_num_timesteps=reset_num_timesteps,
-            progress_bar=progress_bar,
-        )

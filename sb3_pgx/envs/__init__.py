@@ -1,0 +1,58 @@
+"""Mobile-robot path-following environments and classical controllers.
+
+Importing this package registers with gymnasium:
+
+* ``PathFollowing-v0`` -> :class:`PathFollowingEnv` (action: forward speed and turn rate);
+* ``PathFollowingPID-v0`` -> :class:`PathFollowingPIDEnv` (action: K_p, K_i, K_d, ε of a feedback-linearised PID).
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from sb3_pgx.envs.controllers import (
+    HAND_TUNED_GAINS,
+    FeedbackLinearizedPIDController,
+    FixedGainsPolicy,
+    PurePursuitController,
+)
+from sb3_pgx.envs.evaluation import EpisodeResult, run_episode, summarize
+from sb3_pgx.envs.kinematics import UnicycleLimits, to_robot_frame, to_world_frame, unicycle_step, wrap_angle
+from sb3_pgx.envs.path_following import RICH_SCALARS, PathFollowingEnv, PathFollowingPIDEnv
+from sb3_pgx.envs.paths import Path, Projection, random_path
+from sb3_pgx.envs.pid import GainRanges, PIDGains
+from sb3_pgx.envs.rewards import RewardTerms, RewardWeights, reward_terms
+
+ENV_IDS = {
+    "PathFollowing-v0": "sb3_pgx.envs.path_following:PathFollowingEnv",
+    "PathFollowingPID-v0": "sb3_pgx.envs.path_following:PathFollowingPIDEnv",
+}
+
+for _env_id, _entry_point in ENV_IDS.items():
+    if _env_id not in registry:
+        register(id=_env_id, entry_point=_entry_point)
+
+__all__ = [
+    "ENV_IDS",
+    "HAND_TUNED_GAINS",
+    "RICH_SCALARS",
+    "EpisodeResult",
+    "FeedbackLinearizedPIDController",
+    "FixedGainsPolicy",
+    "GainRanges",
+    "PIDGains",
+    "Path",
+    "PathFollowingEnv",
+    "PathFollowingPIDEnv",
+    "Projection",
+    "PurePursuitController",
+    "RewardTerms",
+    "RewardWeights",
+    "UnicycleLimits",
+    "random_path",
+    "reward_terms",
+    "run_episode",
+    "summarize",
+    "to_robot_frame",
+    "to_world_frame",
+    "unicycle_step",
+    "wrap_angle",
+]

@@ -1,0 +1,178 @@
+"""Classical path-following controllers usable wherever an SB3 model is (``predict`` -> ``(action, state)``).
+
+* :class:`PurePursuitController` (``PathFollowing-v0``, either observation): steers along the circular arc through
+  the point to follow, i.e. the first two observation entries.
+* :class:`FeedbackLinearizedPIDController` (``PathFollowing-v0`` with ``observation="rich"``): the PID of
+  :mod:`sb3_pgx.envs.pid` with fixed, hand-tuned gains. It needs the robot's heading error and signed offset from
+  the path, which the seed observation (x_r, y_r) does not carry, so it reads them from the last four entries of
+  the rich observation; it raises ``ValueError`` on the 2-dimensional seed observation. The holonomic point's
+  error is taken as offset + ε·sin(heading error), exact on straight stretches. Its PID memory (∫e and the
+  previous e, per env) travels in the ``state`` that ``predict`` returns, like an SB3 recurrent policy, so
+  ``evaluate_policy`` resets it at episode starts.
+* :class:`FixedGainsPolicy` (``PathFollowingPID-v0``): always chooses the same hand-tuned coefficients.
+
+Observations may be single (``(d,)``) or batched (``(n, d)``); actions come back with the same batch shape.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sb3_pgx.envs._checks import check_non_negative, check_positive
+from sb3_pgx.envs.kinematics import UnicycleLimits
+from sb3_pgx.envs.path_following import RICH_SCALARS
+from sb3_pgx.envs.pid import GainRanges, PIDGains, feedback_linearization, pid_output, point_velocity
+
+#: Hand-tuned coefficients (K_p in 1/s, K_i in 1/s², K_d, ε in m) for the default robot (0.5 m/s, 1.5 rad/s, dt 0.1 s),
+#: chosen by a grid search on 20 random paths (seeds 0-19): lowest mean cross-track error among the settings whose
+#: turn rate does not chatter (K_p = 8, ε = 0.05 halves the error again but flips ω on most steps).
+HAND_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
+
+
+def env_attribute(env: Any, name: str) -> Any:
+    """Attribute ``name`` of the (first) underlying environment of a gymnasium env, wrapper or SB3 VecEnv."""
+    if hasattr(env, "get_attr") and not isinstance(env, gym.Env):
+        return env.get_attr(name, indices=[0])[0]
+    return getattr(env.unwrapped, name)
+
+
+def _batch(observation: ArrayLike) -> tuple[NDArray[np.float64], bool]:
+    obs = np.asarray(observation, dtype=np.float64)
+    return np.atleast_2d(obs), obs.ndim == 1
+
+
+class PurePursuitController:
+    """Pure pursuit towards the point to follow (x_r, y_r): the arc through it has curvature κ = 2·y_r / (x_r² + y_r²).
+
+    The robot drives at ``cruise_speed``, slowed to ``cruise_speed / (1 + slowdown·|κ|)`` on tight arcs and never
+    faster than ω_max/|κ| (so that ω = u·κ is reachable); a point behind the robot (x_r ≤ 0) makes it turn on the
+    spot (at the lowest non-negative speed allowed) towards the point's side. The defaults (full speed, no
+    slow-down) had the lowest cross-track error on the default paths in a small grid search.
+
+    :param limits: the robot's limits (``env.unwrapped.limits``)
+    :param cruise_speed: speed on straight stretches in m/s, > 0 (clipped to max_speed); ``None``: max_speed
+    :param slowdown: curvature slow-down factor in m, ≥ 0
+    """
+
+    def __init__(self, limits: UnicycleLimits, cruise_speed: float | None = None, slowdown: float = 0.0) -> None:
+        self.limits = limits
+        speed = limits.max_speed if cruise_speed is None else check_positive("cruise_speed", cruise_speed)
+        self.cruise_speed = min(speed, limits.max_speed)
+        self.slowdown = check_non_negative("slowdown", slowdown)
+
+    @classmethod
+    def for_env(cls, env: Any, **kwargs: Any) -> PurePursuitController:
+        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
+        return cls(env_attribute(env, "limits"), **kwargs)
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """Normalised ``(a_u, a_ω)`` actions for observations whose first two entries are the point to follow."""
+        obs, single = _batch(observation)
+        x, y = obs[:, 0], obs[:, 1]
+        kappa = 2.0 * y / np.maximum(x**2 + y**2, 1e-9)
+        reachable = self.limits.max_turn_rate / np.maximum(np.abs(kappa), 1e-9)
+        speed = np.minimum(self.cruise_speed / (1.0 + self.slowdown * np.abs(kappa)), reachable)
+        turn_rate = speed * kappa
+        behind = x <= 0.0
+        speed = np.where(behind, max(self.limits.min_speed, 0.0), speed)
+        turn_rate = np.where(behind, np.where(y >= 0, 1.0, -1.0) * self.limits.max_turn_rate, turn_rate)
+        actions = self.limits.action_from_command(speed, turn_rate)
+        return (actions[0] if single else actions), state
+
+
+class FeedbackLinearizedPIDController:
+    """The feedback-linearised PID path follower with fixed gains, acting on ``PathFollowing-v0`` (rich observation).
+
+    ``state`` is an array ``(n_envs, 2)`` of (∫e in m·s, previous e in m; NaN before the first step), reset where
+    ``episode_start`` is true.
+
+    :param limits: the robot's limits (``env.unwrapped.limits``)
+    :param dt: the env's time step in s, > 0
+    :param gains: the coefficients
+    :param reference_speed: feed-forward speed v_ref along the path in m/s, > 0; ``None``: max_speed
+    :param integral_limit: anti-windup bound on |∫e dt| in m·s, > 0
+    """
+
+    def __init__(
+        self,
+        limits: UnicycleLimits,
+        dt: float,
+        gains: PIDGains = HAND_TUNED_GAINS,
+        reference_speed: float | None = None,
+        integral_limit: float = 0.5,
+    ) -> None:
+        self.limits = limits
+        self.dt = check_positive("dt", dt)
+        self.gains = gains
+        speed = limits.max_speed if reference_speed is None else reference_speed
+        self.reference_speed = check_positive("reference_speed", speed)
+        self.integral_limit = check_positive("integral_limit", integral_limit)
+
+    @classmethod
+    def for_env(cls, env: Any, **kwargs: Any) -> FeedbackLinearizedPIDController:
+        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
+        return cls(env_attribute(env, "limits"), env_attribute(env, "dt"), **kwargs)
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: NDArray[np.float64] | None = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
+        """Normalised ``(a_u, a_ω)`` actions and the updated PID memory."""
+        obs, single = _batch(observation)
+        if obs.shape[1] < 2 + RICH_SCALARS:
+            raise ValueError(
+                f"FeedbackLinearizedPIDController needs PathFollowing-v0's observation='rich' (at least {2 + RICH_SCALARS}"
+                f" entries), got observations of size {obs.shape[1]}"
+            )
+        memory = np.tile([0.0, np.nan], (len(obs), 1)) if state is None else np.array(state, dtype=np.float64, copy=True)
+        if episode_start is not None:
+            memory[np.asarray(episode_start, dtype=bool).reshape(-1)] = [0.0, np.nan]
+        heading_error, offset = obs[:, -RICH_SCALARS], obs[:, -RICH_SCALARS + 1]
+        error = offset + self.gains.epsilon * np.sin(heading_error)
+        correction, integral = pid_output(self.gains, error, memory[:, 0], memory[:, 1], self.dt, self.integral_limit)
+        # robot frame: the robot heads along 0, the path along -heading_error
+        velocity = point_velocity(-heading_error, self.reference_speed, correction)
+        speed, turn_rate = feedback_linearization(velocity, np.zeros_like(error), self.gains.epsilon)
+        actions = self.limits.action_from_command(speed, turn_rate)
+        return (actions[0] if single else actions), np.column_stack([integral, error])
+
+
+class FixedGainsPolicy:
+    """The hand-tuned PID on ``PathFollowingPID-v0``: the action that selects ``gains``, whatever the observation.
+
+    :param ranges: the env's coefficient ranges (``env.unwrapped.gain_ranges``)
+    :param gains: the coefficients to select (clipped to the ranges)
+    """
+
+    def __init__(self, ranges: GainRanges, gains: PIDGains = HAND_TUNED_GAINS) -> None:
+        self.action = ranges.action_from_gains(gains)
+
+    @classmethod
+    def for_env(cls, env: Any, **kwargs: Any) -> FixedGainsPolicy:
+        """A policy for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
+        return cls(env_attribute(env, "gain_ranges"), **kwargs)
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """The fixed action, once per observation."""
+        obs, single = _batch(observation)
+        actions = np.tile(self.action, (len(obs), 1))
+        return (actions[0] if single else actions), state

@@ -1,0 +1,106 @@
+"""The path-following reward: direction reward + distance reward − angular-velocity penalty (+ terminal bonus/penalty).
+
+For one step in which the robot applied speed u and turn rate ω after being shown the target point
+(x_r, y_r) (robot frame), and ended at cross-track error e:
+
+* direction reward  ``w_dir · (u / u_max) · cos α`` with α = atan2(y_r, x_r) the bearing of the target:
+  +w_dir when driving at full speed straight at the target, −w_dir driving away from it, 0 standing still;
+* distance reward  ``−w_dist · min(e / e_max, 1)``: 0 on the path, −w_dist at the distance bound e_max;
+* angular-velocity penalty  ``w_ang · (ω / ω_max)²``: 0 driving straight, w_ang turning at full rate
+  (subtracted);
+* terminal: ``+success_reward`` on reaching the end of the path, ``−failure_penalty`` on leaving the bound.
+
+Because the distance term is never positive, standing still never pays, and the failure penalty stops the agent
+from ending an episode on purpose; the direction term is what makes driving along the path worth it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from sb3_pgx.envs._checks import check_non_negative
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (all ≥ 0, dimensionless: each term is normalised to [-1, 1] first).
+
+    :param direction: w_dir, weight of the direction reward
+    :param distance: w_dist, weight of the distance reward
+    :param angular: w_ang, weight of the angular-velocity penalty
+    :param success: reward added on the step that reaches the end of the path
+    :param failure: penalty subtracted on the step that leaves the distance bound
+    """
+
+    direction: float = 1.0
+    distance: float = 0.5
+    angular: float = 0.1
+    success: float = 10.0
+    failure: float = 10.0
+
+    def __post_init__(self) -> None:
+        check_non_negative("direction_weight", self.direction)
+        check_non_negative("distance_weight", self.distance)
+        check_non_negative("angular_weight", self.angular)
+        check_non_negative("success_reward", self.success)
+        check_non_negative("failure_penalty", self.failure)
+
+
+@dataclass(frozen=True)
+class RewardTerms:
+    """The reward of one step split into its terms (``total`` is what the environment returns).
+
+    :param direction: direction reward, in [-w_dir, w_dir]
+    :param distance: distance reward, in [-w_dist, 0]
+    :param angular: angular-velocity penalty, in [0, w_ang] (subtracted)
+    :param terminal: +success, −failure or 0
+    """
+
+    direction: float
+    distance: float
+    angular: float
+    terminal: float
+
+    @property
+    def total(self) -> float:
+        return self.direction + self.distance - self.angular + self.terminal
+
+
+def reward_terms(
+    weights: RewardWeights,
+    target: ArrayLike,
+    speed: float,
+    turn_rate: float,
+    cross_track: float,
+    *,
+    max_speed: float,
+    max_turn_rate: float,
+    max_deviation: float,
+    success: bool = False,
+    failure: bool = False,
+) -> RewardTerms:
+    """The terms of one step's reward.
+
+    :param weights: the weights
+    :param target: the target point shown to the agent before the step, robot frame, in m
+    :param speed: applied forward speed u in m/s
+    :param turn_rate: applied turn rate ω in rad/s
+    :param cross_track: distance e of the robot from the path after the step, in m
+    :param max_speed: u_max in m/s (normalises the direction reward)
+    :param max_turn_rate: ω_max in rad/s (normalises the penalty)
+    :param max_deviation: e_max, the distance bound in m (normalises the distance reward)
+    :param success: whether the step reached the end of the path
+    :param failure: whether the step left the distance bound
+    """
+    x_r, y_r = np.asarray(target, dtype=np.float64).reshape(2)
+    norm = float(np.hypot(x_r, y_r))
+    cos_bearing = float(x_r / norm) if norm > 1e-9 else 1.0
+    return RewardTerms(
+        direction=weights.direction * float(np.clip(speed / max_speed, -1.0, 1.0)) * cos_bearing,
+        distance=-weights.distance * min(float(cross_track) / max_deviation, 1.0),
+        angular=weights.angular * min(float(turn_rate / max_turn_rate) ** 2, 1.0),
+        terminal=weights.success * float(success) - weights.failure * float(failure),
+    )
