@@ -83,3 +83,42 @@ Pendulum-v1:
   clip_range: 0.2
   use_sde: true
   sde_sample_freq: 4
+
+# Path following (sb3_pgx.envs): rollout settings as in our ppo.yml entries for the same envs.
+PathFollowing-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 64
+  gamma: 0.98
+  gae_lambda: 0.95
+  n_epochs: 10
+  n_value_epochs: 10
+  n_policy_iterations: 4
+  n_aux_epochs: 6
+  aux_batch_size: 256
+  ent_coef: 0.0
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(log_std_init=-1.0)"
+
+PathFollowingPID-v0:
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  env_kwargs:
+    observation: 'rich'
+  n_steps: 512
+  batch_size: 64
+  gamma: 0.98
+  gae_lambda: 0.95
+  n_epochs: 10
+  n_value_epochs: 10
+  n_policy_iterations: 4
+  n_aux_epochs: 6
+  aux_batch_size: 256
+  ent_coef: 0.0
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(log_std_init=-1.0)"

@@ -1,5 +1,6 @@
 """sb3-pgx: advanced policy-gradient methods for Stable-Baselines3."""
 
+import sb3_pgx.envs  # noqa: F401  (registers PathFollowing-v0 and PathFollowingPID-v0)
 from sb3_pgx.acktr import ACKTR
 from sb3_pgx.kfold import KFoldNPG, KFoldPPO, KFoldTRPO
 from sb3_pgx.npg import NPG

@@ -27,7 +27,7 @@ starts on it with a uniformly random heading, the point to follow is the segment
 needs the robot within ``goal_radius`` of it. Everything else is as in path episodes. ``reset(options=...)``
 accepts ``{"warmup": True}`` to force such an episode, ``{"path": Path}`` to follow a given path and
 ``{"pose": (x, y, θ)}`` to start from a given pose (m, m, rad) instead of a random one near the path start (the
-random draws are made either way, so these options do not shift the RNG stream).
+start-pose draws are made either way; a given path skips the path draw).
 """
 
 from __future__ import annotations
@@ -79,7 +79,8 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
     :param direction_weight: w_dir of the direction reward, ≥ 0
     :param distance_weight: w_dist of the distance reward, ≥ 0
     :param angular_weight: w_ang of the angular-velocity penalty, ≥ 0
-    :param success_reward: bonus on reaching the end, ≥ 0
+    :param success_reward: bonus on reaching the end, ≥ 0; the default 50 = w_dir/(1 − γ) for γ = 0.98 (see
+        :mod:`sb3_pgx.envs.rewards`)
     :param failure_penalty: penalty on leaving the bound, ≥ 0
     :param warmup_episodes: number of goal-reaching episodes before path following starts, ≥ 0
     :param warmup_goal_distance: distance to the goal in warm-up episodes, in m, > 0
@@ -111,7 +112,7 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         direction_weight: float = 1.0,
         distance_weight: float = 0.5,
         angular_weight: float = 0.1,
-        success_reward: float = 10.0,
+        success_reward: float = 50.0,
         failure_penalty: float = 10.0,
         warmup_episodes: int = 0,
         warmup_goal_distance: float = 2.0,

@@ -12,6 +12,12 @@ For one step in which the robot applied speed u and turn rate ω after being sho
 
 Because the distance term is never positive, standing still never pays, and the failure penalty stops the agent
 from ending an episode on purpose; the direction term is what makes driving along the path worth it.
+
+The success bonus should be about w_dir / (1 − γ) for the agent's discount γ (the default 50 matches w_dir = 1,
+γ = 0.98): then reaching the end is worth what following on at full speed would be, so the value of a good policy
+is about the same everywhere on the path. With a much smaller bonus the end of the path is worth less than its
+middle, and since the seed observation (x_r, y_r) cannot tell how much path is left, DDPG learned to crawl and stop
+just before the end (measured: 0 % completion after 50k steps with a bonus of 10, 100 % with 50).
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ class RewardWeights:
     direction: float = 1.0
     distance: float = 0.5
     angular: float = 0.1
-    success: float = 10.0
+    success: float = 50.0
     failure: float = 10.0
 
     def __post_init__(self) -> None:
