@@ -511,7 +511,10 @@ def test_cli_trains_ddpg_with_our_hyperparameters(tmp_path):
         timeout=300,
     )
     assert result.returncode == 0, result.stderr[-3000:]
-    assert f"Loading hyperparameters from: {REPO / 'hyperparams' / 'ddpg.yml'}" in result.stdout
+    # ours (the repository's file, or the copy inside an installed wheel), not rl-zoo3's own ddpg.yml
+    loading = [line for line in result.stdout.splitlines() if line.startswith("Loading hyperparameters from:")]
+    assert len(loading) == 1 and loading[0].endswith("hyperparams/ddpg.yml"), loading
+    assert "rl_zoo3" not in loading[0], loading
     assert "Applying ornstein-uhlenbeck noise" in result.stdout
     assert (tmp_path / "ddpg" / "PathFollowing-v0_1" / "PathFollowing-v0.zip").exists()
 
