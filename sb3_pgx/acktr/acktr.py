@@ -21,7 +21,7 @@ from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.kfac import KFACPreconditioner
-from sb3_pgx.common.utils import actor_critic_forward, check_int, check_positive, normalized, policy_actions
+from sb3_pgx.common.utils import actor_critic_forward, check_fraction, check_int, check_positive, normalized, policy_actions
 
 
 class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
@@ -116,14 +116,10 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         check_positive("max_grad_norm", max_grad_norm)
         check_positive("ent_coef", ent_coef, allow_zero=True)
         check_positive("vf_coef", vf_coef, allow_zero=True)
-        if not 0 <= stats_decay < 1:
-            raise ValueError(f"stats_decay must be in [0, 1), got {stats_decay}")
-        if not 0 <= momentum < 1:
-            raise ValueError(f"momentum must be in [0, 1), got {momentum}")
-        if not 0 <= gamma <= 1:
-            raise ValueError(f"gamma must be in [0, 1], got {gamma}")
-        if not 0 <= gae_lambda <= 1:
-            raise ValueError(f"gae_lambda must be in [0, 1], got {gae_lambda}")
+        check_fraction("stats_decay", stats_decay, closed_above=False)
+        check_fraction("momentum", momentum, closed_above=False)
+        check_fraction("gamma", gamma)
+        check_fraction("gae_lambda", gae_lambda)
         policy_kwargs = dict(policy_kwargs or {})
         # the K-FAC step is applied by SGD with momentum
         policy_kwargs.setdefault("optimizer_class", th.optim.SGD)

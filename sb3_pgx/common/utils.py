@@ -34,6 +34,12 @@ def check_positive(name: str, value: Any, allow_none: bool = False, allow_zero: 
         raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value}")
 
 
+def check_fraction(name: str, value: float, closed_above: bool = True) -> None:
+    """Raise ``ValueError`` unless ``value`` lies in [0, 1] (or [0, 1) with ``closed_above=False``)."""
+    if not (0 <= value <= 1 if closed_above else 0 <= value < 1):
+        raise ValueError(f"{name} must be in [0, {'1]' if closed_above else '1)'}, got {value}")
+
+
 def subsample(obs: PyTorchObs, step: int) -> PyTorchObs:
     """Every ``step``-th observation (dict observations: per key)."""
     if step == 1:

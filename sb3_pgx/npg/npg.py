@@ -26,7 +26,7 @@ from sb3_pgx.common.natural import (
     kl_step_size,
     set_flat_params,
 )
-from sb3_pgx.common.utils import check_int, check_positive, normalized, policy_actions, subsample
+from sb3_pgx.common.utils import check_fraction, check_int, check_positive, normalized, policy_actions, subsample
 
 STEP_MODES = ("kl", "fixed")
 
@@ -138,10 +138,8 @@ class NPG(ClassNamedLearn, TRPO):
         check_positive("cg_residual_tol", cg_residual_tol, allow_zero=True)
         if step_mode not in STEP_MODES:
             raise ValueError(f"step_mode must be one of {STEP_MODES}, got {step_mode!r}")
-        if not 0 <= gamma <= 1:
-            raise ValueError(f"gamma must be in [0, 1], got {gamma}")
-        if not 0 <= gae_lambda <= 1:
-            raise ValueError(f"gae_lambda must be in [0, 1], got {gae_lambda}")
+        check_fraction("gamma", gamma)
+        check_fraction("gae_lambda", gae_lambda)
         self.step_mode = step_mode
         self.step_size = step_size
         self.cg_residual_tol = cg_residual_tol

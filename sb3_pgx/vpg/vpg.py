@@ -21,7 +21,7 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance, up
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.critic import fit_critic
 from sb3_pgx.common.natural import actor_parameters, critic_parameters
-from sb3_pgx.common.utils import check_int, check_positive, normalized, policy_actions
+from sb3_pgx.common.utils import check_fraction, check_int, check_positive, normalized, policy_actions
 
 
 class VPG(ClassNamedLearn, OnPolicyAlgorithm):
@@ -101,10 +101,8 @@ class VPG(ClassNamedLearn, OnPolicyAlgorithm):
         check_positive("vf_learning_rate", vf_learning_rate)
         check_positive("max_grad_norm", max_grad_norm)
         check_positive("ent_coef", ent_coef, allow_zero=True)
-        if not 0 <= gamma <= 1:
-            raise ValueError(f"gamma must be in [0, 1], got {gamma}")
-        if not 0 <= gae_lambda <= 1:
-            raise ValueError(f"gae_lambda must be in [0, 1], got {gae_lambda}")
+        check_fraction("gamma", gamma)
+        check_fraction("gae_lambda", gae_lambda)
         super().__init__(
             policy,
             env,
