@@ -72,11 +72,12 @@ def detect_algorithm(attributes: set[str], policy_module: str, candidates: dict[
         # a mixin's ``__init__(*args, **kwargs)`` forwards to the next class: collect along the MRO
         names: set[str] = set()
         for klass in cls.__mro__:
-            if ("__init__" in vars(klass) and issubclass(klass, BaseAlgorithm)) or klass.__name__.endswith("Mixin"):
-                parameters = inspect.signature(klass.__init__).parameters.values()  # type: ignore[misc]
-                names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
-                if not any(p.kind == p.VAR_KEYWORD for p in parameters):
-                    break
+            if "__init__" not in vars(klass):
+                continue
+            parameters = inspect.signature(klass.__init__).parameters.values()  # type: ignore[misc]
+            names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+            if not any(p.kind == p.VAR_KEYWORD for p in parameters):
+                break
         return names - _GENERIC
 
     def score(cls: type[BaseAlgorithm]) -> tuple[float, bool, int]:

@@ -201,7 +201,7 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         if scale > 0:
             self.kfac.write_gradients(natural, scale)  # type: ignore[arg-type]
             for p in self.policy.parameters():  # other parameters: plain gradient, same trust-region scale
-                if p.grad is not None and not any(p is m.weight or p is m.bias for m in self.kfac.modules.values()):
+                if p.grad is not None and id(p) not in self.kfac.tracked_parameter_ids:
                     p.grad.mul_(scale)
             self.policy.optimizer.step()
         else:
@@ -227,19 +227,12 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
 
         With F̂x = g, ½ΔᵀF̂Δ = ½η²·xᵀg. Returns a zero factor when the estimate is not finite.
         """
-        from sb3_pgx.common.kfac import _flat_grad
-
-        x_dot_g = 0.0
-        for name, matrix in natural.items():
-            grad = _flat_grad(self.kfac.modules[name])
-            if grad is not None:
-                x_dot_g += float((matrix * grad).sum())
-        quadratic_kl = 0.5 * learning_rate**2 * x_dot_g
+        if not all(th.isfinite(m).all() for m in natural.values()):
+            return float("nan"), 0.0
+        quadratic_kl = 0.5 * learning_rate**2 * self.kfac.dot_gradients(natural)
         if not (quadratic_kl >= 0 and th.isfinite(th.tensor(quadratic_kl))):
             return float("nan"), 0.0
         scale = min(1.0, (self.kl_clip / quadratic_kl) ** 0.5) if quadratic_kl > 0 else 1.0
-        if not all(th.isfinite(m).all() for m in natural.values()):
-            return float("nan"), 0.0
         return quadratic_kl * scale**2, scale
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

@@ -73,6 +73,8 @@ class KFACPreconditioner:
         self.n_stats_updates = 0
         self.n_preconditions = 0
         self._recording = False
+        #: ids of the parameters K-FAC preconditions (everything else takes the plain gradient)
+        self.tracked_parameter_ids = {id(p) for m in self.modules.values() for p in m.parameters(recurse=False)}
         for name, module in self.modules.items():
             module.register_forward_hook(self._capture(name))
 
@@ -149,6 +151,15 @@ class KFACPreconditioner:
             rotated = q_g.T @ grad @ q_a
             result[name] = q_g @ (rotated / (d_g[:, None] * d_a[None, :] + self.damping)) @ q_a.T
         return result
+
+    def dot_gradients(self, natural: dict[str, th.Tensor]) -> float:
+        """xᵀg: the natural gradients ``natural`` against the layers' current gradients (= xᵀF̂x, as F̂x = g)."""
+        total = 0.0
+        for name, matrix in natural.items():
+            grad = _flat_grad(self.modules[name])
+            if grad is not None:
+                total += float((matrix * grad).sum())
+        return total
 
     def write_gradients(self, natural: dict[str, th.Tensor], scale: float = 1.0) -> None:
         """Replace the tracked layers' gradients by ``scale`` times their natural gradients."""
