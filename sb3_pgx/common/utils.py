@@ -95,3 +95,9 @@ def actor_critic_forward(policy: ActorCriticPolicy, obs: PyTorchObs) -> tuple[Di
         latent_pi = policy.mlp_extractor.forward_actor(pi_features)
         latent_vf = policy.mlp_extractor.forward_critic(vf_features)
     return policy._get_action_dist_from_latent(latent_pi), policy.value_net(latent_vf), latent_pi
+
+
+def record_mean(logger: Any, key: str, values: list[float]) -> None:
+    """Log the mean of ``values`` under ``key``; nothing when no value was collected (e.g. a phase that did not run)."""
+    if values:
+        logger.record(key, float(np.mean(values)))

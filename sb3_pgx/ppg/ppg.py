@@ -5,7 +5,6 @@ from __future__ import annotations
 import warnings
 from typing import Any, ClassVar
 
-import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
@@ -16,7 +15,7 @@ from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
-from sb3_pgx.common.utils import check_int, check_positive, normalized
+from sb3_pgx.common.utils import check_int, check_positive, normalized, record_mean
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
 
@@ -290,11 +289,11 @@ class PPG(ClassNamedLearn, PPO):
                 break
 
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
-        self._record_mean("train/entropy_loss", entropy_losses)
-        self._record_mean("train/policy_gradient_loss", pg_losses)
-        self._record_mean("train/value_loss", value_losses)
-        self._record_mean("train/approx_kl", approx_kl_divs)
-        self._record_mean("train/clip_fraction", clip_fractions)
+        record_mean(self.logger, "train/entropy_loss", entropy_losses)
+        record_mean(self.logger, "train/policy_gradient_loss", pg_losses)
+        record_mean(self.logger, "train/value_loss", value_losses)
+        record_mean(self.logger, "train/approx_kl", approx_kl_divs)
+        record_mean(self.logger, "train/clip_fraction", clip_fractions)
         self.logger.record("train/loss", loss.item())
         self.logger.record("train/explained_variance", explained_var)
         if hasattr(self.policy, "log_std"):
@@ -338,9 +337,9 @@ class PPG(ClassNamedLearn, PPO):
                 clone_kls.append(clone_kl.item())
                 value_losses.append(value_loss.item())
         self._n_aux_phases += 1
-        self._record_mean("train/aux_value_loss", aux_value_losses)
-        self._record_mean("train/clone_kl", clone_kls)
-        self._record_mean("train/aux_phase_value_loss", value_losses)
+        record_mean(self.logger, "train/aux_value_loss", aux_value_losses)
+        record_mean(self.logger, "train/clone_kl", clone_kls)
+        record_mean(self.logger, "train/aux_phase_value_loss", value_losses)
         self.logger.record("train/n_aux_phases", self._n_aux_phases)
 
     # ------------------------------------------------------------------ helpers
@@ -357,10 +356,6 @@ class PPG(ClassNamedLearn, PPO):
             warnings.warn(f"{type(self).__name__}: non-finite gradient, update skipped")
             return
         optimizer.step()
-
-    def _record_mean(self, key: str, values: list[float]) -> None:
-        if values:
-            self.logger.record(key, float(np.mean(values)))
 
     def _excluded_save_params(self) -> list[str]:
         # The auxiliary buffer holds raw observations of up to N_pi rollouts; like SB3's rollout buffer it is

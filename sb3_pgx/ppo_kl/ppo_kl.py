@@ -25,6 +25,7 @@ from sb3_pgx.common.utils import (
     minibatches,
     normalized,
     policy_actions,
+    record_mean,
 )
 
 
@@ -292,13 +293,13 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
         self.logger.record("train/kl_coef", beta_used)
         self.logger.record("train/kl_target", self.kl_target)
         self.logger.record("train/next_kl_coef", self.beta)
-        self.logger.record("train/policy_gradient_loss", -float(np.mean(surrogates)) if surrogates else float("nan"))
-        self.logger.record("train/minibatch_kl", float(np.mean(kls)) if kls else float("nan"))
-        self.logger.record("train/value_loss", float(np.mean(value_losses)) if value_losses else float("nan"))
-        self.logger.record("train/entropy_loss", float(np.mean(entropy_losses)) if entropy_losses else float("nan"))
-        self.logger.record("train/approx_kl", float(np.mean(approx_kls)) if approx_kls else float("nan"))
+        record_mean(self.logger, "train/policy_gradient_loss", [-x for x in surrogates])
+        record_mean(self.logger, "train/minibatch_kl", kls)
+        record_mean(self.logger, "train/value_loss", value_losses)
+        record_mean(self.logger, "train/entropy_loss", entropy_losses)
+        record_mean(self.logger, "train/approx_kl", approx_kls)
         if clip_range is not None:
-            self.logger.record("train/clip_fraction", float(np.mean(clip_fractions)) if clip_fractions else float("nan"))
+            record_mean(self.logger, "train/clip_fraction", clip_fractions)
             self.logger.record("train/clip_range", clip_range)
         self.logger.record(
             "train/explained_variance",
