@@ -21,23 +21,24 @@ commands:
 """
 
 
+def _option(argv: Sequence[str], *names: str) -> str | None:
+    """The value given to any of the flags ``names`` in ``argv`` (``--flag value`` or ``--flag=value``)."""
+    for i, arg in enumerate(argv):
+        if arg in names and i + 1 < len(argv):
+            return argv[i + 1]
+        for name in names:
+            if arg.startswith(f"{name}="):
+                return arg.split("=", 1)[1]
+    return None
+
+
 def _algo_from_argv(argv: Sequence[str]) -> str:
     """The value of ``--algo`` in ``argv`` (``ppo`` when absent, as in rl-zoo3)."""
-    for i, arg in enumerate(argv):
-        if arg == "--algo" and i + 1 < len(argv):
-            return argv[i + 1]
-        if arg.startswith("--algo="):
-            return arg.split("=", 1)[1]
-    return "ppo"
+    return _option(argv, "--algo") or "ppo"
 
 
 def _env_from_argv(argv: Sequence[str]) -> str | None:
-    for i, arg in enumerate(argv):
-        if arg == "--env" and i + 1 < len(argv):
-            return argv[i + 1]
-        if arg.startswith("--env="):
-            return arg.split("=", 1)[1]
-    return None
+    return _option(argv, "--env")
 
 
 def _has_conf_file(argv: Sequence[str]) -> bool:
@@ -68,6 +69,61 @@ def with_default_conf_file(argv: Sequence[str]) -> list[str]:
     return [*args, "--conf-file", str(conf)]
 
 
+def load_trial_zero_too() -> None:
+    """Make ``--trial-id 0`` load trial 0 of the study.
+
+    rl-zoo3 2.9 tests ``if self.trial_id:`` before reading a stored trial, so trial 0 (often the best one of a short
+    study) silently trains the YAML defaults instead. This wraps its ``read_hyperparameters`` to apply trial 0 in the
+    same order the zoo applies any other trial: YAML, then the trial, then ``-params``.
+    """
+    from collections import OrderedDict
+
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    original = ExperimentManager.read_hyperparameters
+    if getattr(original, "_sb3_pgx_trial_zero", False):
+        return
+
+    def read_hyperparameters(self: ExperimentManager) -> tuple[dict, dict]:
+        hyperparams, saved = original(self)
+        if self.trial_id == 0 and self.storage and self.study_name:
+            print("Loading trial 0 from Optuna study...")
+            hyperparams.update(self.load_trial(self.storage, self.study_name, 0))
+            hyperparams.update(self.custom_hyperparams or {})
+            saved = OrderedDict((key, hyperparams[key]) for key in sorted(hyperparams))
+        return hyperparams, saved
+
+    read_hyperparameters._sb3_pgx_trial_zero = True  # type: ignore[attr-defined]
+    ExperimentManager.read_hyperparameters = read_hyperparameters  # type: ignore[method-assign]
+
+
+def create_shared_study(argv: Sequence[str], attempts: int = 6) -> None:
+    """Create the study of a database-backed ``-optimize`` run before rl-zoo3 opens it.
+
+    Several workers started at once on an empty database race to create Optuna's schema, and all but one crash
+    (optuna/optuna#1092; Optuna's advice is to create the study first). Creating it here, retrying while another
+    worker holds the schema half-made, lets any number of workers start together. Journal files need none of this.
+    """
+    storage, study_name = _option(argv, "--storage"), _option(argv, "--study-name")
+    optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
+    if not optimizing or storage is None or study_name is None or storage.endswith(".log"):
+        return
+    import random
+    import time
+
+    import optuna
+    from sqlalchemy.exc import SQLAlchemyError
+
+    for attempt in range(attempts):
+        try:
+            optuna.create_study(storage=storage, study_name=study_name, direction="maximize", load_if_exists=True)
+            return
+        except SQLAlchemyError:
+            if attempt == attempts - 1:
+                raise
+            time.sleep(0.2 + random.random())
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of ``python -m sb3_pgx`` and the ``sb3-pgx`` console script."""
     args = list(sys.argv[1:] if argv is None else argv)
@@ -82,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     if command == "train":
         from rl_zoo3.train import train
 
+        load_trial_zero_too()
+        create_shared_study(rest)
         sys.argv = ["sb3_pgx train", *with_default_conf_file(rest)]
         train()
     elif command == "enjoy":

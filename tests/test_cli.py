@@ -102,3 +102,26 @@ def test_shared_algo_file_only_used_for_its_own_envs(tmp_path, monkeypatch):
     monkeypatch.setattr(sb3_pgx.zoo, "bundled_hyperparams", lambda algo: ours if algo == "ppo" else None)
     assert with_default_conf_file(["--algo", "ppo", "--env", "CartPole-v1"]) == ["--algo", "ppo", "--env", "CartPole-v1"]
     assert with_default_conf_file(["--algo", "ppo", "--env", "PathFollowing-v0"])[-1] == str(ours)
+
+
+@pytest.mark.parametrize("algo", sorted(ZOO_ALGOS))
+def test_enjoy_loads_best_and_checkpoint_models(algo, tmp_path, capsys, monkeypatch):
+    """``enjoy --load-best`` and ``--load-checkpoint`` (rl-zoo3's own loaders) work for each of our algorithms."""
+    from sb3_pgx.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    common = ["--algo", algo, "--env", "CartPole-v1", "-f", str(tmp_path)]
+    main(["train", *common, "-n", "2048", "--seed", "0", "--eval-freq", "1024", "--eval-episodes", "2", "--save-freq", "1024"])
+    run_dir = tmp_path / algo / "CartPole-v1_1"
+    assert (run_dir / "best_model.zip").exists()
+    checkpoints = sorted(run_dir.glob("rl_model_*_steps.zip"))
+    assert checkpoints, sorted(p.name for p in run_dir.iterdir())
+    steps = checkpoints[0].name.split("_")[2]
+    capsys.readouterr()
+
+    for flag in (["--load-best"], ["--load-checkpoint", steps]):
+        main(["enjoy", *common, "--exp-id", "1", "-n", "1100", "--no-render", *flag])
+        out = capsys.readouterr().out
+        loaded = run_dir / ("best_model.zip" if flag[0] == "--load-best" else checkpoints[0].name)
+        assert f"Loading {loaded}" in out, out[-2000:]
+        assert "Episode Reward" in out, out[-2000:]
