@@ -26,6 +26,7 @@ from sb3_pgx.envs import (
     EpisodeResult,
     FeedbackLinearizedPIDController,
     PurePursuitController,
+    plot_trajectories,
     run_episode,
     summarize,
 )
@@ -46,18 +47,7 @@ def plot(results: dict[str, EpisodeResult], path: str, title: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 6))
-    first = next(iter(results.values()))
-    ax.plot(first.path[:, 0], first.path[:, 1], color="0.7", lw=4, label="path")
-    ax.plot(*first.path[0], "o", color="0.4")
-    ax.plot(*first.path[-1], "s", color="0.4")
-    for name, result in results.items():
-        outcome = "done" if result.success else ("failed" if result.failure else "timed out")
-        label = f"{name}: {outcome}, mean e {result.mean_cross_track:.3f} m"
-        ax.plot(result.trajectory[:, 0], result.trajectory[:, 1], lw=1.5, label=label)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(title)
+    plot_trajectories(ax, results, title)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     fig.tight_layout()
     fig.savefig(path, dpi=120)

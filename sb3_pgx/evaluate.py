@@ -105,6 +105,22 @@ def make_env(env_id: str, seed: int, render: bool) -> VecEnv:
     return DummyVecEnv([lambda: Monitor(env)])
 
 
+def load_model(model_path: str | Path, algo: str | None = None) -> tuple[BaseAlgorithm, str]:
+    """Load a saved model zip of any known algorithm: (model, zoo key); the class is detected unless ``algo`` given."""
+    path = Path(model_path)
+    algorithms = known_algorithms()
+    attributes, policy_module = saved_attributes(path)
+    if algo is None:
+        algo = detect_algorithm(attributes, policy_module, algorithms)
+    elif algo not in algorithms:
+        raise EvaluationError(f"unknown --algo {algo!r}; known: {', '.join(sorted(algorithms))}")
+    try:
+        # loaded without env (SB3 would reset it); callers check it against theirs
+        return algorithms[algo].load(path, device="cpu"), algo
+    except (ValueError, KeyError, AssertionError) as error:
+        raise EvaluationError(f"cannot load {path}: {error}") from None
+
+
 def evaluate(
     model_path: str | Path,
     env_id: str,
@@ -119,12 +135,7 @@ def evaluate(
     import sb3_pgx  # noqa: F401 (registers our environments, if any)
 
     path = Path(model_path)
-    algorithms = known_algorithms()
-    attributes, policy_module = saved_attributes(path)
-    if algo is None:
-        algo = detect_algorithm(attributes, policy_module, algorithms)
-    elif algo not in algorithms:
-        raise EvaluationError(f"unknown --algo {algo!r}; known: {', '.join(sorted(algorithms))}")
+    model, algo = load_model(path, algo)
     env = make_env(env_id, seed, render=video_folder is not None)
     stats = Path(vecnormalize) if vecnormalize else find_vecnormalize(path, env_id)
     if stats is not None:
@@ -133,8 +144,6 @@ def evaluate(
     if video_folder is not None:
         env = VecVideoRecorder(env, video_folder, record_video_trigger=lambda step: step == 0, video_length=10_000)
     try:
-        # loaded without env (SB3 would reset it), then checked against it
-        model = algorithms[algo].load(path, device="cpu")
         check_for_correct_spaces(env, model.observation_space, model.action_space)
     except (ValueError, KeyError, AssertionError) as error:
         raise EvaluationError(f"cannot use {path} on {env_id}: {error}") from None

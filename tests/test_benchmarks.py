@@ -46,3 +46,36 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "benchmarks/run.py --name tiny" in markdown
     png = out / "tiny_CartPole-v1.png"
     assert png.is_file() and png.read_bytes().startswith(b"\x89PNG")
+
+
+def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
+    """benchmarks/kl_trace.py parses SB3's stdout tables back into the values that were logged."""
+    import io
+
+    from stable_baselines3.common.logger import HumanOutputFormat, Logger
+
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import kl_trace
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+    stream = io.StringIO()
+    logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
+    logged = [(2048, 0.0123, 1.0), (4096, 0.004, 2.0), (6144, 0.05, 1.0)]
+    for steps, kl, beta in logged:
+        logger.record("rollout/ep_rew_mean", -3.5)
+        logger.record("time/total_timesteps", steps)
+        logger.record("train/kl", kl)
+        logger.record("train/kl_coef", beta)
+        logger.record("train/kl_target", 0.01)
+        logger.dump(steps)
+    log = tmp_path / "train.log"
+    log.write_text("Loading hyperparameters\n" + stream.getvalue())
+
+    trace = kl_trace.kl_trace(log)
+    assert trace["timesteps"].tolist() == [s for s, _, _ in logged]
+    assert trace["kl"].tolist() == [k for _, k, _ in logged]
+    assert trace["kl_coef"].tolist() == [b for _, _, b in logged]
+    # only 0.0123 lies in [0.01/1.5, 0.015]
+    assert kl_trace.in_band(trace) == 1 / 3

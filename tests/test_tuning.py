@@ -23,7 +23,7 @@ N_TRIALS_PER_WORKER = 2
 TRIAL_ARGS = ["-n", "512", "--n-evaluations", "1", "--eval-episodes", "2", "-params", "n_envs:1"]
 
 
-def cli(*args: str, cwd: Path) -> list[str]:
+def cli(*args: str) -> list[str]:
     return [sys.executable, "-m", "sb3_pgx", "train", "--algo", "ppg", "--env", "CartPole-v1", *args]
 
 
@@ -61,7 +61,6 @@ def run_workers(url: str, tmp_path: Path) -> list[subprocess.CompletedProcess]:
                 "-f",
                 str(tmp_path / f"worker{seed}"),
                 *TRIAL_ARGS,
-                cwd=tmp_path,
             ),
             cwd=tmp_path,
             stdout=subprocess.PIPE,
@@ -78,7 +77,7 @@ def retrain(url: str, trial_id: int, tmp_path: Path) -> dict:
     """Train trial ``trial_id`` again and return the hyperparameters rl-zoo3 saved for the run."""
     folder = tmp_path / f"trial{trial_id}"
     done = subprocess.run(
-        cli("--storage", url, "--study-name", "shared", "--trial-id", str(trial_id), "-f", str(folder), *TRIAL_ARGS, cwd=tmp_path),
+        cli("--storage", url, "--study-name", "shared", "--trial-id", str(trial_id), "-f", str(folder), *TRIAL_ARGS),
         cwd=tmp_path,
         capture_output=True,
         text=True,

@@ -14,7 +14,7 @@ from sb3_pgx.envs.controllers import (
     FixedGainsPolicy,
     PurePursuitController,
 )
-from sb3_pgx.envs.evaluation import EpisodeResult, run_episode, summarize
+from sb3_pgx.envs.evaluation import EpisodeResult, plot_trajectories, run_episode, summarize
 from sb3_pgx.envs.kinematics import UnicycleLimits, to_robot_frame, to_world_frame, unicycle_step, wrap_angle
 from sb3_pgx.envs.path_following import RICH_SCALARS, PathFollowingEnv, PathFollowingPIDEnv
 from sb3_pgx.envs.paths import Path, Projection, random_path
@@ -47,6 +47,7 @@ __all__ = [
     "RewardTerms",
     "RewardWeights",
     "UnicycleLimits",
+    "plot_trajectories",
     "random_path",
     "reward_terms",
     "run_episode",

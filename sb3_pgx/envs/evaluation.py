@@ -76,3 +76,24 @@ def summarize(results: Sequence[EpisodeResult]) -> dict[str, float]:
         "time_to_finish": float(np.mean(finished)) if finished else float("nan"),
         "mean_return": float(np.mean([r.episode_return for r in results])),
     }
+
+
+def plot_trajectories(ax: Any, results: dict[str, EpisodeResult], title: str = "") -> None:
+    """Draw the path of one episode and every policy's trajectory on it into the matplotlib axes ``ax``.
+
+    :param ax: a matplotlib ``Axes``
+    :param results: one episode per policy name, all on the same path (same reset seed)
+    :param title: axes title
+    """
+    first = next(iter(results.values()))
+    ax.plot(first.path[:, 0], first.path[:, 1], color="0.75", lw=5, label="path", zorder=1)
+    ax.plot(*first.path[0], "o", color="0.4")
+    ax.plot(*first.path[-1], "s", color="0.4")
+    for name, result in results.items():
+        outcome = "done" if result.success else ("failed" if result.failure else "timed out")
+        label = f"{name}: {outcome}, mean e {result.mean_cross_track:.3f} m"
+        ax.plot(result.trajectory[:, 0], result.trajectory[:, 1], lw=1.3, label=label, zorder=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(title)
