@@ -12,6 +12,7 @@ Written: ``<out>/<name>_kl.md`` and ``<out>/<name>_kl_<env>.png``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from collections import defaultdict
@@ -42,10 +43,8 @@ def parse_sb3_tables(text: str) -> list[dict[str, float]]:
         if not key.startswith(" "):
             section = key.strip()
             continue
-        try:
+        with contextlib.suppress(ValueError):
             current[section + key.strip()] = float(value)
-        except ValueError:
-            pass
     if current:
         tables.append(current)
     return tables
@@ -124,7 +123,7 @@ def plot(env: str, by_algo: dict[str, list[tuple[int, dict[str, np.ndarray]]]], 
     fig, (ax_kl, ax_beta) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for color, (algo, runs) in zip(colors, sorted(by_algo.items())):
-        for i, (seed, trace) in enumerate(sorted(runs, key=lambda r: r[0])):
+        for i, (_seed, trace) in enumerate(sorted(runs, key=lambda r: r[0])):
             label = algo if i == 0 else None
             ax_kl.plot(trace["timesteps"], trace["kl"], color=color, lw=0.7, alpha=0.6, label=label)
             ax_beta.plot(trace["timesteps"], trace["kl_coef"], color=color, lw=0.9, alpha=0.7, label=label)

@@ -30,3 +30,34 @@ def test_example_runs(script, tmp_path):
 def test_load_and_evaluate_example(tmp_path):
     run_example("ppg_lunarlander.py", "--timesteps", "2048", "--n-envs", "2", "--out", "m", cwd=tmp_path)
     assert "m.zip: mean return" in run_example("load_and_evaluate.py", "m.zip", "--episodes", "2", cwd=tmp_path)
+
+
+def test_path_following_examples_and_benchmark_evaluation(tmp_path):
+    """Train DDPG (tiny), compare it with the controllers, and run the 100-path benchmark script on it (2 paths)."""
+    import json
+
+    out = run_example("path_following_ddpg.py", "--timesteps", "300", "--eval-episodes", "2", "--out", "ddpg", cwd=tmp_path)
+    assert "completion rate" in out
+    png = tmp_path / "traj.png"
+    out = run_example("path_following_evaluate.py", "ddpg.zip", "--episodes", "2", "--png", str(png), cwd=tmp_path)
+    assert "pure pursuit" in out and "PID (hand-tuned)" in out and png.stat().st_size > 0
+
+    # the benchmark's evaluation half reads finished runs of the harness: lay one out by hand
+    run = tmp_path / "logs" / "ddpg_PathFollowing-v0_s0"
+    experiment = run / "ddpg" / "PathFollowing-v0_1"
+    experiment.mkdir(parents=True)
+    (tmp_path / "ddpg.zip").rename(experiment / "PathFollowing-v0.zip")
+    record = {"algo": "ddpg", "env": "PathFollowing-v0", "seed": 0, "status": "done", "n_timesteps": 300}
+    (run / "done.json").write_text(json.dumps({**record, "experiment_dir": str(experiment)}))
+    results = tmp_path / "results"
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "path_following.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--logs", str(tmp_path / "logs"), "--out", str(results), "--n-paths", "2",
+         "--plot-paths", "0", "1"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    report = (results / "path_following.md").read_text()
+    for name in ("| ddpg | 1 |", "| pure pursuit | 1 |", "| PID, hand-tuned gains | 1 |", "| fixed hand-tuned gains | 1 |"):
+        assert name in report, report
+    assert (results / "path_following.png").stat().st_size > 0
