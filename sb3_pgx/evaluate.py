@@ -96,11 +96,13 @@ def find_vecnormalize(model_path: Path, env_id: str) -> Path | None:
     return None
 
 
-def make_env(env_id: str, seed: int, render: bool) -> VecEnv:
+def make_env(env_id: str, seed: int, render_mode: str | None) -> VecEnv:
     try:
-        env = gym.make(env_id, render_mode="rgb_array" if render else None)
+        env = gym.make(env_id, render_mode=render_mode)
     except gym.error.Error as error:
         raise EvaluationError(f"cannot make env {env_id!r}: {error}") from None
+    if render_mode is not None and render_mode not in env.metadata.get("render_modes", []):
+        raise EvaluationError(f"{env_id} cannot render in mode {render_mode!r} (it offers {env.metadata.get('render_modes')})")
     env.reset(seed=seed)
     return DummyVecEnv([lambda: Monitor(env)])
 
@@ -130,13 +132,16 @@ def evaluate(
     vecnormalize: str | Path | None = None,
     seed: int = 0,
     video_folder: str | None = None,
+    render: bool = False,
 ) -> tuple[float, float, float, float, str]:
     """Load ``model_path`` and evaluate it on ``env_id``: (mean return, std, mean length, std length, algo key)."""
     import sb3_pgx  # noqa: F401 (registers our environments, if any)
 
     path = Path(model_path)
     model, algo = load_model(path, algo)
-    env = make_env(env_id, seed, render=video_folder is not None)
+    if render and video_folder is not None:
+        raise EvaluationError("choose one of --render (a window) and --video-folder (a file)")
+    env = make_env(env_id, seed, "human" if render else "rgb_array" if video_folder is not None else None)
     stats = Path(vecnormalize) if vecnormalize else find_vecnormalize(path, env_id)
     if stats is not None:
         env = VecNormalize.load(str(stats), env)
@@ -166,6 +171,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--vecnormalize", default=None, help="VecNormalize statistics (found beside the model if omitted)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--video-folder", default=None, help="record the first episode as a video in this folder")
+    parser.add_argument("--render", action="store_true", help="show the episodes in a window (render_mode='human')")
     args = parser.parse_args(argv)
     try:
         mean, std, length, length_std, algo = evaluate(
@@ -177,6 +183,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.vecnormalize,
             args.seed,
             args.video_folder,
+            args.render,
         )
     except EvaluationError as error:
         print(f"sb3_pgx evaluate: error: {error}", file=sys.stderr)

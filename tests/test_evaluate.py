@@ -7,6 +7,7 @@ import sys
 
 import gymnasium as gym
 import pytest
+from gymnasium.envs.classic_control import CartPoleEnv
 from sb3_contrib import QRDQN, TRPO
 from stable_baselines3 import A2C, DQN, PPO, SAC, TD3
 from stable_baselines3.common.evaluation import evaluate_policy
@@ -77,3 +78,29 @@ def test_cli_prints_mean_and_fails_clearly(tmp_path):
     mismatch = run_cli(str(tmp_path / "ppg.zip"), "--env", "Pendulum-v1")
     assert mismatch.returncode == 2 and "cannot use" in mismatch.stderr
     assert "Traceback" not in missing.stderr + corrupt.stderr + mismatch.stderr
+
+
+def test_render_shows_episodes_and_refuses_envs_that_cannot(tmp_path, monkeypatch):
+    """--render runs the episodes in render_mode='human' (pygame's dummy video driver here)."""
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    algo_class, kwargs = ALGO_CASES["ppg"]
+    algo_class("MlpPolicy", "CartPole-v1", seed=0, **kwargs).save(tmp_path / "ppg.zip")
+    mean, _, length, _, _ = evaluate(tmp_path / "ppg.zip", "CartPole-v1", n_episodes=1, render=True)
+    assert length >= 1 and mean == length  # CartPole pays 1 per step
+
+    from sb3_pgx.evaluate import EvaluationError
+
+    with pytest.raises(EvaluationError, match="choose one of --render"):
+        evaluate(tmp_path / "ppg.zip", "CartPole-v1", render=True, video_folder=str(tmp_path))
+    ok = run_cli(str(tmp_path / "ppg.zip"), "--env", "CartPole-v1", "--n-episodes", "1", "--render")
+    assert ok.returncode == 0, ok.stderr[-2000:]
+
+    class NoRenderCartPole(CartPoleEnv):
+        metadata = {**CartPoleEnv.metadata, "render_modes": []}
+
+    gym.register("NoRenderCartPole-v0", entry_point=NoRenderCartPole)
+    try:
+        with pytest.raises(EvaluationError, match="cannot render in mode 'human'"):
+            evaluate(tmp_path / "ppg.zip", "NoRenderCartPole-v0", n_episodes=1, render=True)
+    finally:
+        del gym.envs.registry["NoRenderCartPole-v0"]
