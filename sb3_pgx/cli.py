@@ -69,23 +69,28 @@ def with_default_conf_file(argv: Sequence[str]) -> list[str]:
     return [*args, "--conf-file", str(conf)]
 
 
-def load_trial_zero_too() -> None:
-    """Make ``--trial-id 0`` load trial 0 of the study.
+def mend_experiment_manager() -> None:
+    """Two fixes to rl-zoo3 2.9's ``ExperimentManager``, applied once before ``train``.
 
-    rl-zoo3 2.9 tests ``if self.trial_id:`` before reading a stored trial, so trial 0 (often the best one of a short
-    study) silently trains the YAML defaults instead. This wraps its ``read_hyperparameters`` to apply trial 0 in the
-    same order the zoo applies any other trial: YAML, then the trial, then ``-params``.
+    * ``--trial-id 0``: the zoo tests ``if self.trial_id:`` before reading a stored trial, so trial 0 (often the best
+      one of a short study) silently trains the YAML defaults instead. We apply trial 0 in the order the zoo applies
+      any other trial: YAML, then the trial, then ``-params``.
+    * ``env_kwargs`` in a YAML entry reach the training envs but not the evaluation env (the zoo copies them only
+      from ``--env-kwargs``), so an entry that changes the observation space crashes at the first evaluation. Unless
+      ``--eval-env-kwargs`` is given, the evaluation env now gets the training env's keywords, as the zoo's own
+      comment intends.
     """
     from collections import OrderedDict
 
     from rl_zoo3.exp_manager import ExperimentManager
 
-    original = ExperimentManager.read_hyperparameters
-    if getattr(original, "_sb3_pgx_trial_zero", False):
+    if getattr(ExperimentManager, "_sb3_pgx_mended", False):
         return
+    read_hyperparameters = ExperimentManager.read_hyperparameters
+    preprocess_hyperparameters = ExperimentManager._preprocess_hyperparams
 
-    def read_hyperparameters(self: ExperimentManager) -> tuple[dict, dict]:
-        hyperparams, saved = original(self)
+    def read_with_trial_zero(self: ExperimentManager) -> tuple[dict, dict]:
+        hyperparams, saved = read_hyperparameters(self)
         if self.trial_id == 0 and self.storage and self.study_name:
             print("Loading trial 0 from Optuna study...")
             hyperparams.update(self.load_trial(self.storage, self.study_name, 0))
@@ -93,8 +98,15 @@ def load_trial_zero_too() -> None:
             saved = OrderedDict((key, hyperparams[key]) for key in sorted(hyperparams))
         return hyperparams, saved
 
-    read_hyperparameters._sb3_pgx_trial_zero = True  # type: ignore[attr-defined]
-    ExperimentManager.read_hyperparameters = read_hyperparameters  # type: ignore[method-assign]
+    def preprocess_with_eval_env_kwargs(self: ExperimentManager, hyperparams: dict) -> tuple:
+        result = preprocess_hyperparameters(self, hyperparams)
+        if self._eval_env_kwargs_args is None:
+            self.eval_env_kwargs = self.env_kwargs
+        return result
+
+    ExperimentManager.read_hyperparameters = read_with_trial_zero  # type: ignore[method-assign]
+    ExperimentManager._preprocess_hyperparams = preprocess_with_eval_env_kwargs  # type: ignore[method-assign]
+    ExperimentManager._sb3_pgx_mended = True  # type: ignore[attr-defined]
 
 
 def create_shared_study(argv: Sequence[str], attempts: int = 6) -> None:
@@ -138,7 +150,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     if command == "train":
         from rl_zoo3.train import train
 
-        load_trial_zero_too()
+        mend_experiment_manager()
         create_shared_study(rest)
         sys.argv = ["sb3_pgx train", *with_default_conf_file(rest)]
         train()

@@ -533,3 +533,19 @@ def test_examples_train_and_evaluate(tmp_path):
     evaluated = run("path_following_evaluate.py", "m.zip", "--episodes", "2", "--png", "t.png")
     assert "mean return" in evaluated and "pure pursuit" in evaluated and "PID (hand-tuned)" in evaluated
     assert (tmp_path / "t.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("algo", ["ppo", "ppg"])
+def test_cli_evaluates_on_the_yaml_env_kwargs(algo, tmp_path, monkeypatch):
+    """Our PathFollowingPID-v0 entries set ``env_kwargs`` (the rich observation); rl-zoo3 alone would build the
+    evaluation env without them and crash at the first evaluation on the observation shape."""
+    from sb3_pgx.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    args = ["train", "--algo", algo, "--env", "PathFollowingPID-v0", "-n", "512", "-f", str(tmp_path)]
+    args += ["--eval-freq", "256", "--eval-episodes", "1", "-params", "n_envs:1", "n_steps:256"]
+    if algo == "ppg":
+        args += ["n_policy_iterations:1", "aux_batch_size:256"]
+    main(args)
+    run = tmp_path / algo / "PathFollowingPID-v0_1"
+    assert np.load(run / "evaluations.npz")["results"].shape[0] == 2
