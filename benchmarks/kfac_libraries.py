@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import json
 import math
 import statistics
@@ -157,8 +158,16 @@ def curvlinops_factors(head, net, obs, actions, grads, fisher_type="empirical", 
         loss, y, scale = nn.CrossEntropyLoss(), actions, 1.0  # mean reduction: G = ours
     params = [p for p in model.parameters() if p.requires_grad]
     op = KFACLinearOperator(
-        model, loss, params, [(obs, y)], fisher_type=fisher_type, separate_weight_and_bias=False,
-        check_deterministic=False, num_data=N, num_per_example_loss_terms=1, seed=seed,
+        model,
+        loss,
+        params,
+        [(obs, y)],
+        fisher_type=fisher_type,
+        separate_weight_and_bias=False,
+        check_deterministic=False,
+        num_data=N,
+        num_per_example_loss_terms=1,
+        seed=seed,
     )
     op.compute_kronecker_factors()
     state = op.state_dict()
@@ -220,7 +229,9 @@ def nngeometry_factors(head, net, obs, actions, grads, use_pi=True):
 
     model = copy.deepcopy(net)
     kfac = nngeometry_kfac(head, model, (obs, actions))
-    vector = PVector(kfac.generator.layer_collection, dict_repr={k: (grads[2 * i], grads[2 * i + 1]) for i, k in enumerate(LINEAR_LAYERS)})
+    vector = PVector(
+        kfac.generator.layer_collection, dict_repr={k: (grads[2 * i], grads[2 * i + 1]) for i, k in enumerate(LINEAR_LAYERS)}
+    )
     out = kfac.solvePVec(vector, regul=DAMPING, use_pi=use_pi).to_dict()  # factored (Tikhonov) damping
     return {k: kfac.data[k] for k in LINEAR_LAYERS}, {k: joint(*out[k]) for k in LINEAR_LAYERS}
 
@@ -234,21 +245,29 @@ def correctness(seed: int = 1) -> list[dict]:
         grads = training_gradient(head, net, obs, actions)
         ref, ref_nat = ours(head, net, obs, actions, grads)
 
-        def row(name, factors, natural, note=""):
+        def row(name, factors, natural, note, head=head, ref=ref, ref_nat=ref_nat):
             for k in LINEAR_LAYERS:
                 a, g = factors[k][0], factors[k][1]
                 a_ref, g_ref = ref[k]
                 if a.shape != a_ref.shape:  # BackPACK: weight block without bias column, separate bias block
                     a_joint = th.block_diag(a, th.ones(1, 1))
-                    entry = dict(A=rel(a, a_ref[:-1, :-1]), G=rel(g, g_ref), G_bias=rel(factors[k][2], g_ref),
-                                 block_sub=kron_rel(a, g, a_ref[:-1, :-1], g_ref), block=kron_rel(a_joint, g, a_ref, g_ref))
+                    entry = dict(
+                        A=rel(a, a_ref[:-1, :-1]),
+                        G=rel(g, g_ref),
+                        G_bias=rel(factors[k][2], g_ref),
+                        block_sub=kron_rel(a, g, a_ref[:-1, :-1], g_ref),
+                        block=kron_rel(a_joint, g, a_ref, g_ref),
+                    )
                 else:
                     entry = dict(A=rel(a, a_ref), G=rel(g, g_ref), block=kron_rel(a, g, a_ref, g_ref))
                 entry.update(head=head, library=name, layer=k, natural=rel(natural[k], ref_nat[k]), note=note)
                 rows.append(entry)
 
-        row("ours, other sample (noise floor)", *ours(head, net, obs, sample_targets(head, net, obs, seed + 100), grads),
-            "independent actions")
+        row(
+            "ours, other sample (noise floor)",
+            *ours(head, net, obs, sample_targets(head, net, obs, seed + 100), grads),
+            "independent actions",
+        )
         row("curvlinops EMPIRICAL", *curvlinops_factors(head, net, obs, actions, grads), "our actions as labels")
         row("curvlinops MC", *curvlinops_factors(head, net, obs, actions, grads, fisher_type="mc"), "own labels")
         row("backpack KFAC", *backpack_factors(head, net, obs, actions, grads, seed), "seeded to our actions")
@@ -291,11 +310,22 @@ def conv_check(seed: int = 2) -> list[dict]:
     from curvlinops import KFACLinearOperator
 
     model = copy.deepcopy(net)
-    op = KFACLinearOperator(model, nn.CrossEntropyLoss(), list(model.parameters()), [(obs, actions)], fisher_type="empirical",
-                            separate_weight_and_bias=False, check_deterministic=False, num_data=N, num_per_example_loss_terms=1)
+    op = KFACLinearOperator(
+        model,
+        nn.CrossEntropyLoss(),
+        list(model.parameters()),
+        [(obs, actions)],
+        fisher_type="empirical",
+        separate_weight_and_bias=False,
+        check_deterministic=False,
+        num_data=N,
+        num_per_example_loss_terms=1,
+    )
     op.compute_kronecker_factors()
     state = op.state_dict()
-    results["curvlinops (expand)"] = {k: weight_blocks(state["input_covariances"][k], state["gradient_covariances"][k]) for k in exact}
+    results["curvlinops (expand)"] = {
+        k: weight_blocks(state["input_covariances"][k], state["gradient_covariances"][k]) for k in exact
+    }
 
     from backpack import backpack, extend
     from backpack.extensions import KFAC
@@ -314,9 +344,15 @@ def conv_check(seed: int = 2) -> list[dict]:
     rows = []
     for name, blocks in results.items():
         for k, block in blocks.items():
-            rows.append(dict(library=name, layer=f"{k} ({'Conv2d' if k == '0' else 'Linear'})",
-                             trace_ratio=float(block.trace() / exact[k].trace()), rel_exact=rel(block, exact[k]),
-                             rel_ours=rel(block, results["ours"][k])))
+            rows.append(
+                dict(
+                    library=name,
+                    layer=f"{k} ({'Conv2d' if k == '0' else 'Linear'})",
+                    trace_ratio=float(block.trace() / exact[k].trace()),
+                    rel_exact=rel(block, exact[k]),
+                    rel_ours=rel(block, results["ours"][k]),
+                )
+            )
     return rows
 
 
@@ -363,8 +399,18 @@ class Curvlinops:
 
     def stats(self, obs, seed):
         # a fresh operator per update (the library caches factors of the parameters it was built with)
-        self.op = self.cls(self.model, self.loss, self.params, [(obs, self.y)], fisher_type="mc", seed=seed,
-                           separate_weight_and_bias=False, check_deterministic=False, num_data=N, num_per_example_loss_terms=1)
+        self.op = self.cls(
+            self.model,
+            self.loss,
+            self.params,
+            [(obs, self.y)],
+            fisher_type="mc",
+            seed=seed,
+            separate_weight_and_bias=False,
+            check_deterministic=False,
+            num_data=N,
+            num_per_example_loss_terms=1,
+        )
         self.op.compute_kronecker_factors()
         for k in LINEAR_LAYERS:  # running averages: by hand, on the operator's private factor dicts
             ema(self.A, k, self.op._input_covariances[k])
@@ -463,15 +509,25 @@ def speed(reps: int) -> list[dict]:
             impl = cls(head, net, grads)
             phases = {"stats": [], "refresh": [], "precondition": []}
             for i in range(reps + 3):  # 3 warm-up updates
-                t = {"stats": timed(lambda: impl.stats(obs, i)), "refresh": timed(impl.refresh),
-                     "precondition": timed(impl.precondition)}
+                t = {
+                    "stats": timed(functools.partial(impl.stats, obs, i)),
+                    "refresh": timed(impl.refresh),
+                    "precondition": timed(impl.precondition),
+                }
                 if i >= 3:
                     for key, value in t.items():
                         phases[key].append(value)
             med = {k: 1e3 * statistics.median(v) for k, v in phases.items()}
             totals = [1e3 * sum(x) for x in zip(*phases.values())]
-            rows.append(dict(head=head, library=cls.name, **med, total=statistics.median(totals),
-                             amortised=med["stats"] + med["refresh"] / 10 + med["precondition"]))
+            rows.append(
+                dict(
+                    head=head,
+                    library=cls.name,
+                    **med,
+                    total=statistics.median(totals),
+                    amortised=med["stats"] + med["refresh"] / 10 + med["precondition"],
+                )
+            )
     return rows
 
 
@@ -484,10 +540,17 @@ def probes() -> dict[str, str]:
     from curvlinops import KFACLinearOperator
 
     try:
-        KFACLinearOperator(net, nn.MSELoss(), [*net.parameters(), log_std], [(obs, th.zeros(8, 3))],
-                           check_deterministic=False, num_data=8, num_per_example_loss_terms=1)
+        KFACLinearOperator(
+            net,
+            nn.MSELoss(),
+            [*net.parameters(), log_std],
+            [(obs, th.zeros(8, 3))],
+            check_deterministic=False,
+            num_data=8,
+            num_per_example_loss_terms=1,
+        )
         out["curvlinops, log_std in params"] = "accepted"
-    except Exception as error:  # noqa: BLE001
+    except Exception as error:
         out["curvlinops, log_std in params"] = f"{type(error).__name__}: {error}"
 
     from backpack import backpack, extend
@@ -499,8 +562,9 @@ def probes() -> dict[str, str]:
         with backpack(KFAC()):
             loss.backward()
         out["backpack, Gaussian -log_prob loss (not an extended loss module)"] = (
-            f"no error; weight.kfac set: {hasattr(model[4].weight, 'kfac')}")
-    except Exception as error:  # noqa: BLE001
+            f"no error; weight.kfac set: {hasattr(model[4].weight, 'kfac')}"
+        )
+    except Exception as error:
         out["backpack, Gaussian -log_prob loss (not an extended loss module)"] = f"{type(error).__name__}: {str(error)[:160]}"
 
     from nngeometry.layercollection import LayerCollection
@@ -513,7 +577,10 @@ def probes() -> dict[str, str]:
 
 # --------------------------------------------------------------------------- report
 def table(rows: list[dict], columns: list[str], fmt: str = "{:.2e}") -> str:
-    lines = ["| " + " | ".join(columns) + " |", "|" + "|".join("---" if c in ("head", "library", "layer", "note") else "---:" for c in columns) + "|"]
+    lines = [
+        "| " + " | ".join(columns) + " |",
+        "|" + "|".join("---" if c in ("head", "library", "layer", "note") else "---:" for c in columns) + "|",
+    ]
     for row in rows:
         cells = [fmt.format(row[c]) if isinstance(row.get(c), float) else str(row.get(c, "—")) for c in columns]
         lines.append("| " + " | ".join(cells) + " |")
@@ -525,7 +592,9 @@ def main() -> None:
     parser.add_argument("--reps", type=int, default=30)
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
-    versions = {p: version(p) for p in ("torch", "curvlinops-for-pytorch", "backpack-for-pytorch", "nngeometry", "stable-baselines3")}
+    versions = {
+        p: version(p) for p in ("torch", "curvlinops-for-pytorch", "backpack-for-pytorch", "nngeometry", "stable-baselines3")
+    }
     print("versions:", versions)
     corr = correctness()
     print("\n## Correctness (relative Frobenius difference to ours)\n")

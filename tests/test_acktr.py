@@ -143,3 +143,35 @@ def test_learns_cartpole():
     model.learn(60_000)
     mean_reward, _ = evaluate_policy(model, gym.make("CartPole-v1"), n_eval_episodes=10)
     assert mean_reward >= 300, mean_reward
+
+
+def test_kfac_conv_block_has_the_exact_fisher_scale():
+    """For a Conv2d layer (weights shared over L = 36 positions) the Kronecker block keeps the exact Fisher's scale.
+
+    KFC's factorisation of a convolution is an approximation (positions treated as independent), so the check is on
+    the trace, which is exact in expectation for independent positions; averaging G over positions instead of summing
+    it per sample would make the block L times too small."""
+    th.manual_seed(0)
+    conv = nn.Conv2d(2, 3, kernel_size=3)
+    head = nn.Linear(3 * 6 * 6, 4)
+    model = nn.Sequential(conv, nn.Tanh(), nn.Flatten(), head)
+    kfac = KFACPreconditioner(model, damping=1e-3, stats_decay=0.0)
+    obs = th.randn(256, 2, 8, 8)
+    with kfac.record():
+        dist = th.distributions.Categorical(logits=model(obs))
+        (-dist.log_prob(dist.sample()).mean()).backward()
+    model.zero_grad()
+    key = next(name for name, module in model.named_modules() if module is conv)
+    kron_trace = float(th.trace(kfac.A[key]) * th.trace(kfac.G[key]))
+
+    exact_trace = 0.0  # E_s E_{a~π} |∇_θ log π(a|s)|² over the conv weights and bias, actions enumerated
+    for s in obs[:64]:
+        logits = model(s[None])[0]
+        probs = th.softmax(logits, -1).detach()
+        for a in range(4):
+            model.zero_grad()
+            th.log_softmax(model(s[None])[0], -1)[a].backward()
+            score_sq = conv.weight.grad.pow(2).sum() + conv.bias.grad.pow(2).sum()
+            exact_trace += float(probs[a] * score_sq) / 64
+    model.zero_grad()
+    assert 0.6 < kron_trace / exact_trace < 1.6, kron_trace / exact_trace

@@ -27,10 +27,12 @@ case "$ACTION" in
       [ "$(id -u)" = 0 ] && chown postgres "$DIR"
       as_owner "$BIN/initdb" -D "$DIR" -A trust -U optuna >/dev/null
     fi
-    as_owner "$BIN/pg_ctl" -D "$DIR" -o "-p $PORT -k $DIR -c listen_addresses=127.0.0.1" -l "$DIR/server.log" -w start >/dev/null
+    if ! as_owner "$BIN/pg_ctl" -D "$DIR" status >/dev/null 2>&1; then
+      as_owner "$BIN/pg_ctl" -D "$DIR" -o "-p $PORT -k $DIR -c listen_addresses=127.0.0.1" -l "$DIR/server.log" -w start >/dev/null
+    fi
     "$BIN/psql" -h 127.0.0.1 -p "$PORT" -U optuna -d postgres -tAc "SELECT 1 FROM pg_database WHERE datname='optuna'" | grep -q 1 \
       || "$BIN/createdb" -h 127.0.0.1 -p "$PORT" -U optuna optuna
-    echo "postgresql://optuna@127.0.0.1:$PORT/optuna"
+    echo "postgresql+psycopg://optuna@127.0.0.1:$PORT/optuna"
     ;;
   stop)
     as_owner "$BIN/pg_ctl" -D "$DIR" -m fast -w stop >/dev/null

@@ -94,8 +94,11 @@ class KFACPreconditioner:
         batch = x.shape[0]
         # the sampled-Fisher loss is a mean over the batch: scale back to per-sample output gradients
         g = _layer_output_grads(module, grad_output) * batch
+        # A: mean over every (sample, position) row; G: summed over a sample's positions, then averaged over samples,
+        # so that A ⊗ G matches the Fisher of weights shared across positions (Grosse & Martens 2016, KFC). For a
+        # Linear layer each sample is one row and both are plain means.
         a_cov = a.T @ a / a.shape[0]
-        g_cov = g.T @ g / g.shape[0]
+        g_cov = g.T @ g / batch
         if name not in self.A:
             self.A[name], self.G[name] = a_cov, g_cov
         else:
