@@ -2,22 +2,28 @@
 # Rollout settings follow rl-zoo3's tuned PPO entries for the same task (so PPG and PPO see the same data);
 # the PPG-specific knobs (N_pi, E_pi, E_V, E_aux, beta_clone) were chosen by short runs, see benchmarks/results/.
 
+# CartPole-v1: the best trial of a 30-trial, 2-worker Optuna study (benchmarks/results/tuning_ppg_cartpole.md); over 3
+# seeds at 100k steps it ends at 500.0 +/- 0 and reaches 475 at 13.3k steps, against 495.7 +/- 6.1 and 15k for the
+# previous entry (rl-zoo3's PPO rollouts), at 0.65x the steps/s (256-256 networks).
 CartPole-v1:
   n_envs: 8
   n_timesteps: !!float 1e5
   policy: 'MlpPolicy'
-  n_steps: 32
-  batch_size: 256
-  gae_lambda: 0.8
-  gamma: 0.98
-  n_epochs: 20
-  n_value_epochs: 20
+  n_steps: 64
+  batch_size: 32
+  gamma: 0.9962759912113014
+  gae_lambda: 0.9968063401030026
+  learning_rate: !!float 9.408182575240894e-05
+  ent_coef: 0.028057703022132556
+  clip_range: 0.1
+  n_epochs: 4
+  max_grad_norm: 0.9939649826989416
+  n_value_epochs: 2
   n_policy_iterations: 4
   n_aux_epochs: 6
-  aux_batch_size: 256
-  ent_coef: 0.0
-  learning_rate: lin_0.001
-  clip_range: lin_0.2
+  beta_clone: 1.2447960929595743
+  aux_batch_size: 128
+  policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=nn.Tanh)"
 
 LunarLander-v3:
   n_envs: 16
