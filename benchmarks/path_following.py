@@ -158,15 +158,22 @@ def write_report(args: argparse.Namespace, runs: list[dict[str, Any]], summaries
 
 
 def write_plot(path: Path, drawn: dict[str, dict[str, EpisodeResult]], seeds: list[int], indices: list[int]) -> None:
+    """Top row: trajectories on each drawn path; bottom row: each policy's cross-track error along it."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(indices), figsize=(5.2 * len(indices), 6.2), squeeze=False)
-    for ax, i in zip(axes[0], indices):
-        plot_trajectories(ax, drawn[str(i)], f"path seed {seeds[i]}")
-        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13))
+    fig, axes = plt.subplots(2, len(indices), figsize=(5.2 * len(indices), 8.5), squeeze=False)
+    for column, i in enumerate(indices):
+        plot_trajectories(axes[0, column], drawn[str(i)], f"path seed {seeds[i]}")
+        ax = axes[1, column]
+        for name, result in drawn[str(i)].items():
+            t = np.linspace(0.0, result.duration, len(result.cross_track))
+            ax.plot(t, 100 * result.cross_track, lw=1.1, label=f"{name} ({100 * result.mean_cross_track:.1f} cm)")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("cross-track error [cm]")
+        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -23,6 +23,7 @@ class EpisodeResult:
     :param duration: episode duration in s
     :param trajectory: robot positions ``(n, 2)`` in m
     :param path: path points ``(m, 2)`` in m
+    :param cross_track: cross-track error after each step ``(n - 1,)`` in m
     """
 
     success: bool
@@ -33,6 +34,7 @@ class EpisodeResult:
     duration: float
     trajectory: NDArray[np.float64]
     path: NDArray[np.float64]
+    cross_track: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
 
 
 def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dict[str, Any] | None = None) -> EpisodeResult:
@@ -62,6 +64,7 @@ def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dic
         duration=float(info["time"]),
         trajectory=env.unwrapped.trajectory,  # type: ignore[attr-defined]
         path=env.unwrapped.path.points,  # type: ignore[attr-defined]
+        cross_track=np.asarray(errors, dtype=np.float64),
     )
 
 
