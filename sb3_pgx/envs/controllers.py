@@ -16,7 +16,7 @@ Observations may be single (``(d,)``) or batched (``(n, d)``); actions come back
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Self
 
 import gymnasium as gym
 import numpy as np
@@ -45,7 +45,38 @@ def _batch(observation: ArrayLike) -> tuple[NDArray[np.float64], bool]:
     return np.atleast_2d(obs), obs.ndim == 1
 
 
-class PurePursuitController:
+class Controller:
+    """A hand-written policy with SB3's ``predict`` signature, built for an env by :meth:`for_env`.
+
+    Subclasses name the env attributes their constructor takes first (``env_attributes``) and implement :meth:`act` on
+    a batch of observations.
+    """
+
+    env_attributes: tuple[str, ...] = ()
+
+    @classmethod
+    def for_env(cls, env: Any, **kwargs: Any) -> Self:
+        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
+        return cls(*(env_attribute(env, name) for name in cls.env_attributes), **kwargs)
+
+    def act(self, obs: NDArray[np.float64], state: Any, episode_start: ArrayLike | None) -> tuple[NDArray[np.float32], Any]:
+        """Actions ``(n, action_dim)`` and the next state for a batch of observations ``(n, obs_dim)``."""
+        raise NotImplementedError
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """Normalised actions (one observation or a batch) and the next state, as SB3's ``predict``."""
+        obs, single = _batch(observation)
+        actions, state = self.act(obs, state, episode_start)
+        return (actions[0] if single else actions), state
+
+
+class PurePursuitController(Controller):
     """Pure pursuit towards the point to follow (x_r, y_r): the arc through it has curvature κ = 2·y_r / (x_r² + y_r²).
 
     The robot drives at ``cruise_speed``, slowed to ``cruise_speed / (1 + slowdown·|κ|)`` on tight arcs and never
@@ -58,26 +89,16 @@ class PurePursuitController:
     :param slowdown: curvature slow-down factor in m, ≥ 0
     """
 
+    env_attributes = ("limits",)
+
     def __init__(self, limits: UnicycleLimits, cruise_speed: float | None = None, slowdown: float = 0.0) -> None:
         self.limits = limits
         speed = limits.max_speed if cruise_speed is None else check_positive("cruise_speed", cruise_speed)
         self.cruise_speed = min(speed, limits.max_speed)
         self.slowdown = check_non_negative("slowdown", slowdown)
 
-    @classmethod
-    def for_env(cls, env: Any, **kwargs: Any) -> PurePursuitController:
-        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
-        return cls(env_attribute(env, "limits"), **kwargs)
-
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: Any = None,
-        episode_start: ArrayLike | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray[np.float32], Any]:
+    def act(self, obs: NDArray[np.float64], state: Any, episode_start: ArrayLike | None) -> tuple[NDArray[np.float32], Any]:
         """Normalised ``(a_u, a_ω)`` actions for observations whose first two entries are the point to follow."""
-        obs, single = _batch(observation)
         x, y = obs[:, 0], obs[:, 1]
         kappa = 2.0 * y / np.maximum(x**2 + y**2, 1e-9)
         reachable = self.limits.max_turn_rate / np.maximum(np.abs(kappa), 1e-9)
@@ -86,11 +107,10 @@ class PurePursuitController:
         behind = x <= 0.0
         speed = np.where(behind, max(self.limits.min_speed, 0.0), speed)
         turn_rate = np.where(behind, np.where(y >= 0, 1.0, -1.0) * self.limits.max_turn_rate, turn_rate)
-        actions = self.limits.action_from_command(speed, turn_rate)
-        return (actions[0] if single else actions), state
+        return self.limits.action_from_command(speed, turn_rate), state
 
 
-class FeedbackLinearizedPIDController:
+class FeedbackLinearizedPIDController(Controller):
     """The feedback-linearised PID path follower with fixed gains, acting on ``PathFollowing-v0`` (rich observation).
 
     ``state`` is an array ``(n_envs, 2)`` of (∫e in m·s, previous e in m; NaN before the first step), reset where
@@ -102,6 +122,8 @@ class FeedbackLinearizedPIDController:
     :param reference_speed: feed-forward speed v_ref along the path in m/s, > 0; ``None``: max_speed
     :param integral_limit: anti-windup bound on |∫e dt| in m·s, > 0
     """
+
+    env_attributes = ("limits", "dt")
 
     def __init__(
         self,
@@ -118,20 +140,10 @@ class FeedbackLinearizedPIDController:
         self.reference_speed = check_positive("reference_speed", speed)
         self.integral_limit = check_positive("integral_limit", integral_limit)
 
-    @classmethod
-    def for_env(cls, env: Any, **kwargs: Any) -> FeedbackLinearizedPIDController:
-        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
-        return cls(env_attribute(env, "limits"), env_attribute(env, "dt"), **kwargs)
-
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: NDArray[np.float64] | None = None,
-        episode_start: ArrayLike | None = None,
-        deterministic: bool = True,
+    def act(
+        self, obs: NDArray[np.float64], state: NDArray[np.float64] | None, episode_start: ArrayLike | None
     ) -> tuple[NDArray[np.float32], NDArray[np.float64]]:
         """Normalised ``(a_u, a_ω)`` actions and the updated PID memory."""
-        obs, single = _batch(observation)
         if obs.shape[1] < 2 + RICH_SCALARS:
             raise ValueError(
                 f"FeedbackLinearizedPIDController needs PathFollowing-v0's observation='rich' (at least {2 + RICH_SCALARS}"
@@ -146,33 +158,21 @@ class FeedbackLinearizedPIDController:
         # robot frame: the robot heads along 0, the path along -heading_error
         velocity = point_velocity(-heading_error, self.reference_speed, correction)
         speed, turn_rate = feedback_linearization(velocity, np.zeros_like(error), self.gains.epsilon)
-        actions = self.limits.action_from_command(speed, turn_rate)
-        return (actions[0] if single else actions), np.column_stack([integral, error])
+        return self.limits.action_from_command(speed, turn_rate), np.column_stack([integral, error])
 
 
-class FixedGainsPolicy:
+class FixedGainsPolicy(Controller):
     """The hand-tuned PID on ``PathFollowingPID-v0``: the action that selects ``gains``, whatever the observation.
 
     :param ranges: the env's coefficient ranges (``env.unwrapped.gain_ranges``)
     :param gains: the coefficients to select (clipped to the ranges)
     """
 
+    env_attributes = ("gain_ranges",)
+
     def __init__(self, ranges: GainRanges, gains: PIDGains = HAND_TUNED_GAINS) -> None:
         self.action = ranges.action_from_gains(gains)
 
-    @classmethod
-    def for_env(cls, env: Any, **kwargs: Any) -> FixedGainsPolicy:
-        """A policy for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
-        return cls(env_attribute(env, "gain_ranges"), **kwargs)
-
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: Any = None,
-        episode_start: ArrayLike | None = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray[np.float32], Any]:
+    def act(self, obs: NDArray[np.float64], state: Any, episode_start: ArrayLike | None) -> tuple[NDArray[np.float32], Any]:
         """The fixed action, once per observation."""
-        obs, single = _batch(observation)
-        actions = np.tile(self.action, (len(obs), 1))
-        return (actions[0] if single else actions), state
+        return np.tile(self.action, (len(obs), 1)), state
