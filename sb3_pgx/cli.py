@@ -37,10 +37,6 @@ def _algo_from_argv(argv: Sequence[str]) -> str:
     return _option(argv, "--algo") or "ppo"
 
 
-def _env_from_argv(argv: Sequence[str]) -> str | None:
-    return _option(argv, "--env")
-
-
 def _has_conf_file(argv: Sequence[str]) -> bool:
     return any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
 
@@ -64,7 +60,7 @@ def with_default_conf_file(argv: Sequence[str]) -> list[str]:
         return args
     if algo not in ZOO_ALGOS:
         entries = yaml.safe_load(conf.read_text()) or {}
-        if _env_from_argv(args) not in entries and "default" not in entries:
+        if _option(args, "--env") not in entries and "default" not in entries:
             return args
     return [*args, "--conf-file", str(conf)]
 

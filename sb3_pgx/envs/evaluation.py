@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -34,7 +34,7 @@ class EpisodeResult:
     duration: float
     trajectory: NDArray[np.float64]
     path: NDArray[np.float64]
-    cross_track: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    cross_track: NDArray[np.float64]
 
 
 def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dict[str, Any] | None = None) -> EpisodeResult:
