@@ -20,8 +20,9 @@ from stable_baselines3.common.utils import explained_variance
 from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
+from sb3_pgx.common.checks import check_fraction, check_int, check_positive
 from sb3_pgx.common.kfac import KFACPreconditioner
-from sb3_pgx.common.utils import actor_critic_forward, check_fraction, check_int, check_positive, normalized, policy_actions
+from sb3_pgx.common.utils import actor_critic_forward, normalized, policy_actions
 
 
 class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):

@@ -35,7 +35,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
-from sb3_pgx.common.utils import check_int, check_positive
+from sb3_pgx.common.checks import check_int, check_positive
 
 AGGREGATIONS = ("gradient", "parameters")
 

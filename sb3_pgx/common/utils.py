@@ -1,4 +1,4 @@
-"""Small helpers shared by the algorithms: argument checks and batch manipulation."""
+"""Small helpers shared by the algorithms: batch manipulation and logging (argument checks: ``checks.py``)."""
 
 from __future__ import annotations
 
@@ -11,33 +11,6 @@ from gymnasium import spaces
 from stable_baselines3.common.distributions import Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.type_aliases import PyTorchObs
-
-
-def check_int(name: str, value: Any, minimum: int) -> None:
-    """Raise ``TypeError`` unless ``value`` is an int, ``ValueError`` unless it is >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-
-
-def check_positive(name: str, value: Any, allow_none: bool = False, allow_zero: bool = False) -> None:
-    """Raise ``ValueError`` unless a (non-schedule) number is > 0 (or >= 0 with ``allow_zero``)."""
-    if value is None and allow_none:
-        return
-    if callable(value):  # schedules are checked when they are evaluated
-        return
-    if not isinstance(value, (int, float, np.number)) or isinstance(value, bool):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    ok = value >= 0 if allow_zero else value > 0
-    if not ok:
-        raise ValueError(f"{name} must be {'>= 0' if allow_zero else '> 0'}, got {value}")
-
-
-def check_fraction(name: str, value: float, closed_above: bool = True) -> None:
-    """Raise ``ValueError`` unless ``value`` lies in [0, 1] (or [0, 1) with ``closed_above=False``)."""
-    if not (0 <= value <= 1 if closed_above else 0 <= value < 1):
-        raise ValueError(f"{name} must be in [0, {'1]' if closed_above else '1)'}, got {value}")
 
 
 def subsample(obs: PyTorchObs, step: int) -> PyTorchObs:

@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sb3_pgx.envs._checks import check_non_negative, check_positive
+from sb3_pgx.common.checks import check_non_negative, check_positive
 from sb3_pgx.envs.kinematics import UnicycleLimits
 from sb3_pgx.envs.path_following import RICH_SCALARS
 from sb3_pgx.envs.pid import GainRanges, PIDGains, feedback_linearization, pid_output, point_velocity

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sb3_pgx.envs._checks import check_between, check_choice, check_positive
+from sb3_pgx.common.checks import check_between, check_choice, check_positive
 
 INTEGRATORS = ("exact", "rk4")
 

@@ -40,7 +40,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from sb3_pgx.envs._checks import check_between, check_choice, check_int, check_non_negative, check_positive
+from sb3_pgx.common.checks import check_between, check_choice, check_int, check_non_negative, check_positive
 from sb3_pgx.envs.kinematics import INTEGRATORS, UnicycleLimits, to_robot_frame, unicycle_step, wrap_angle
 from sb3_pgx.envs.paths import Path, Projection, random_path
 from sb3_pgx.envs.pid import GainRanges, PIDGains, feedback_linearization, pid_output, point_velocity

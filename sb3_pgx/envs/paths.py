@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sb3_pgx.envs._checks import check_int, check_non_negative, check_positive
+from sb3_pgx.common.checks import check_int, check_non_negative, check_positive
 
 #: grid spacing of a path, in m
 GRID_SPACING = 0.01

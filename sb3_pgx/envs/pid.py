@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sb3_pgx.envs._checks import check_non_negative, check_positive, check_range
+from sb3_pgx.common.checks import check_non_negative, check_positive, check_range
 
 
 @dataclass(frozen=True)

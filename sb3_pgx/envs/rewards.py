@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sb3_pgx.envs._checks import check_non_negative
+from sb3_pgx.common.checks import check_non_negative
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance
 from torch import nn
 
 from sb3_pgx.common.base import ClassNamedLearn
+from sb3_pgx.common.checks import check_fraction, check_int, check_positive
 from sb3_pgx.common.critic import fit_critic
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.natural import (
@@ -26,7 +27,7 @@ from sb3_pgx.common.natural import (
     kl_step_size,
     set_flat_params,
 )
-from sb3_pgx.common.utils import check_fraction, check_int, check_positive, normalized, policy_actions, subsample
+from sb3_pgx.common.utils import normalized, policy_actions, subsample
 
 STEP_MODES = ("kl", "fixed")
 

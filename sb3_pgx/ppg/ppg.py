@@ -14,8 +14,9 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance, up
 from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
+from sb3_pgx.common.checks import check_int, check_positive
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
-from sb3_pgx.common.utils import check_int, check_positive, normalized, record_mean
+from sb3_pgx.common.utils import normalized, record_mean
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
 

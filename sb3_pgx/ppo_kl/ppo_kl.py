@@ -16,17 +16,9 @@ from stable_baselines3.common.utils import FloatSchedule, explained_variance
 from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
+from sb3_pgx.common.checks import check_int, check_positive
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
-from sb3_pgx.common.utils import (
-    actor_critic_forward,
-    check_int,
-    check_positive,
-    index_samples,
-    minibatches,
-    normalized,
-    policy_actions,
-    record_mean,
-)
+from sb3_pgx.common.utils import actor_critic_forward, index_samples, minibatches, normalized, policy_actions, record_mean
 
 
 def adapt_kl_coef(

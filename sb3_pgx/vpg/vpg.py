@@ -19,9 +19,10 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
 
 from sb3_pgx.common.base import ClassNamedLearn
+from sb3_pgx.common.checks import check_fraction, check_int, check_positive
 from sb3_pgx.common.critic import fit_critic
 from sb3_pgx.common.natural import actor_parameters, critic_parameters
-from sb3_pgx.common.utils import check_fraction, check_int, check_positive, normalized, policy_actions
+from sb3_pgx.common.utils import normalized, policy_actions
 
 
 class VPG(ClassNamedLearn, OnPolicyAlgorithm):

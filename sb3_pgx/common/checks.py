@@ -1,4 +1,7 @@
-"""Keyword-argument checks for the environments: every failure is a ``ValueError`` naming the parameter and its range."""
+"""Constructor-argument checks for the algorithms and the environments.
+
+A wrong type raises ``TypeError`` and a value outside its range (or not finite) ``ValueError``; every message names
+the parameter and what is allowed. Each check returns the value, converted (float or int), for assignment."""
 
 from __future__ import annotations
 
@@ -8,16 +11,23 @@ from typing import Any
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or (not isinstance(value, (int, float)) and not hasattr(value, "__float__")):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if isinstance(value, bool) or not hasattr(value, "__float__"):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
     number = float(value)
     if not math.isfinite(number):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     return number
 
 
-def check_positive(name: str, value: Any) -> float:
-    """``value`` as a float; ``ValueError`` unless it is finite and > 0."""
+def check_positive(name: str, value: Any, allow_none: bool = False, allow_zero: bool = False) -> Any:
+    """``value`` as a float, unless it is finite and > 0 (>= 0 with ``allow_zero``).
+
+    ``None`` passes with ``allow_none``; a schedule (callable) passes unchanged, as it is checked when evaluated.
+    """
+    if (value is None and allow_none) or callable(value):
+        return value
+    if allow_zero:
+        return check_non_negative(name, value)
     number = _number(name, value)
     if number <= 0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
@@ -41,12 +51,20 @@ def check_between(name: str, value: Any, low: float, high: float, *, open_low: b
 
 
 def check_int(name: str, value: Any, minimum: int) -> int:
-    """``value`` as an int; ``ValueError`` unless it is an integer >= ``minimum``."""
-    if isinstance(value, bool) or (not isinstance(value, int) and not (hasattr(value, "__index__"))):
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    """``value`` as an int; ``TypeError`` unless it is an integer, ``ValueError`` unless it is >= ``minimum``."""
+    if isinstance(value, bool) or not hasattr(value, "__index__"):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
     number = int(value)
     if number < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return number
+
+
+def check_fraction(name: str, value: Any, closed_above: bool = True) -> float:
+    """``value`` as a float; ``ValueError`` unless it lies in [0, 1] (or [0, 1) with ``closed_above=False``)."""
+    number = _number(name, value)
+    if not (0 <= number <= 1 if closed_above else 0 <= number < 1):
+        raise ValueError(f"{name} must be in [0, {'1]' if closed_above else '1)'}, got {value!r}")
     return number
 
 
