@@ -113,6 +113,14 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         metavar="LABEL=ALGO:PATH",
         help="a run label (use it in --algos) that trains zoo algo ALGO with hyperparameter file PATH",
     )
+    parser.add_argument(
+        "--params",
+        nargs="+",
+        default=[],
+        metavar="LABEL=OVERRIDES",
+        help="zoo --hyperparams overrides of one label's runs: whitespace-separated KEY:VALUE, VALUE a Python "
+        "expression as for the zoo, e.g. \"k4=n_folds:4 fold_aggregation:'gradient'\"",
+    )
     parser.add_argument("--eval-freq", type=int, default=25000, help="evaluate every this many *total* env steps")
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=2, help="runs executed in parallel")
@@ -126,12 +134,15 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     try:
         args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
         args.conf = {algo: str(Path(path).resolve()) for algo, path in (item.split("=", 1) for item in args.conf)}
+        args.params = {label: rest.split() for label, rest in (item.split("=", 1) for item in args.params)}
         args.variant = {
             label: (algo, str(Path(path).resolve()))
             for label, (algo, path) in ((lbl, rest.split(":", 1)) for lbl, rest in (v.split("=", 1) for v in args.variant))
         }
     except ValueError:
-        parser.error("--budget takes ENV=N, --conf takes ALGO=PATH and --variant takes LABEL=ALGO:PATH")
+        parser.error(
+            "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO:PATH and --params LABEL=OVERRIDES"
+        )
     args.logs = args.logs.resolve()
     return args, extra
 
@@ -154,6 +165,8 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
         command += ["--conf-file", conf]
     command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
     command += ["--num-threads", str(args.threads)]
+    if spec.algo in args.params:  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
+        command += ["--hyperparams", *args.params[spec.algo]]
     return command + extra
 
 
@@ -201,6 +214,7 @@ def run_record(spec: RunSpec, command: list[str], started_at: str, args: argpars
         "eval_episodes": args.eval_episodes,
         "threads": args.threads,
         "extra_args": extra,
+        "params": args.params.get(spec.algo, []),
         "command": shlex.join(command),
         "argv": command,
         "started_at": started_at,
@@ -323,8 +337,10 @@ def settings_changed(record: dict, spec: RunSpec, args: argparse.Namespace, extr
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "extra_args": extra,
+        "params": args.params.get(spec.algo, []),
     }
-    return [f"{key} {record.get(key)!r} -> {value!r}" for key, value in current.items() if record.get(key) != value]
+    recorded = {"params": [], **record}  # runs recorded before --params existed had no overrides
+    return [f"{key} {recorded.get(key)!r} -> {value!r}" for key, value in current.items() if recorded.get(key) != value]
 
 
 def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> list[RunSpec]:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 TIMEOUT = 120  # seconds per subprocess; the whole test takes ~10 s
@@ -17,6 +19,15 @@ def run_script(script: str, *args: str) -> subprocess.CompletedProcess:
     )
     assert result.returncode == 0, f"{script} failed:\n{result.stdout}\n{result.stderr}"
     return result
+
+
+def benchmark_module(name: str) -> ModuleType:
+    """Import one of the benchmark scripts (benchmarks/ is a folder of scripts, not a package)."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.remove(str(BENCHMARKS))
 
 
 def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
@@ -54,11 +65,7 @@ def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
 
     from stable_baselines3.common.logger import HumanOutputFormat, Logger
 
-    sys.path.insert(0, str(BENCHMARKS))
-    try:
-        import kl_trace
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+    kl_trace = benchmark_module("kl_trace")
 
     stream = io.StringIO()
     logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
@@ -79,3 +86,27 @@ def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
     assert trace["kl_coef"].tolist() == [b for _, _, b in logged]
     # only 0.0123 lies in [0.01/1.5, 0.015]
     assert kl_trace.in_band(trace) == 1 / 3
+
+
+def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
+    """--variant picks the zoo algo and file, --params overrides that label's hyperparameters (and only its)."""
+    logs = tmp_path / "logs"
+    conf = Path(__file__).resolve().parents[1] / "hyperparams" / "ppo_kfold.yml"
+    grid_args = ["--name", "kf", "--algos", "k1", "k3", "--envs", "CartPole-v1", "--seeds", "0", "--logs", str(logs)]
+    grid_args += ["--variant", f"k1=ppo_kfold:{conf}", f"k3=ppo_kfold:{conf}"]
+    grid_args += ["--params", "k1=n_folds:1", "k3=n_folds:3 fold_aggregation:'parameters' n_envs:2"]
+    grid_args += ["--n-timesteps", "600", "--eval-freq", "300", "--eval-episodes", "1", "--jobs", "2"]
+    run_script("run.py", *grid_args)
+
+    grid = benchmark_module("grid")
+    for label, n_folds, aggregation, n_envs in (("k1", 1, "gradient", 8), ("k3", 3, "parameters", 2)):
+        folder = logs / "kf" / f"{label}_CartPole-v1_s0"
+        done = json.loads((folder / "done.json").read_text())
+        assert done["status"] == "done", done
+        assert "--algo ppo_kfold" in done["command"] and "--hyperparams" in done["command"]
+        config = grid.read_zoo_yaml(grid.experiment_dir(folder, label), "config.yml")
+        assert (config["n_folds"], config["fold_aggregation"], config["n_envs"]) == (n_folds, aggregation, n_envs)
+
+    # a later invocation with other overrides warns instead of silently reusing the runs
+    changed = run_script("run.py", *[a if a != "k1=n_folds:1" else "k1=n_folds:2" for a in grid_args])
+    assert "k1 CartPole-v1 s0 is done with other settings (params" in changed.stdout, changed.stdout
