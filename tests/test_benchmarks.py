@@ -110,3 +110,37 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
     # a later invocation with other overrides warns instead of silently reusing the runs
     changed = run_script("run.py", *[a if a != "k1=n_folds:1" else "k1=n_folds:2" for a in grid_args])
     assert "k1 CartPole-v1 s0 is done with other settings (params" in changed.stdout, changed.stdout
+
+
+def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
+    """benchmarks/kfold_tables.py: per-K mean ± std of final returns, mean − std in bold, time ratios, verdict."""
+    import numpy as np
+
+    grid = benchmark_module("grid")
+    kfold_tables = benchmark_module("kfold_tables")
+    logs, out = tmp_path / "logs", tmp_path / "results"
+    finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
+    wall = {"trpo_k1": 100.0, "trpo_m2_k2": 150.0, "trpo_m2_k4": 250.0}
+    for label, returns in finals.items():
+        for seed, final in enumerate(returns):
+            spec = grid.RunSpec(label, "Hopper-v5", seed)
+            folder = grid.run_dir(logs, "kfold", spec)
+            exp_dir = folder / "trpo_kfold" / "Hopper-v5_1"
+            exp_dir.mkdir(parents=True)
+            results = np.array([[0.0, 0.0], [final, final]])
+            np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
+            grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
+            grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), "wall_seconds": wall[label]})  # ... and end
+
+    assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
+    markdown = (out / "kfold.md").read_text()
+    section = markdown.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
+    (hopper,) = [line for line in section.splitlines() if line.startswith("| Hopper |")]
+    cells = [cell.strip() for cell in hopper.strip("|").split("|")]
+    # K=1: 200 ± 100 (lower bound 100); K=2: 200 ± 10 (190, the best); K=4: 200 ± 200 (0)
+    assert cells[1:4] == ["200.0 ± 100.0 (n=2)", "**200.0 ± 10.0 (n=2)**", "200.0 ± 200.0 (n=2)"]
+    assert cells[4:6] == ["1.50x", "2.50x"]
+    assert cells[6:] == ["727.7 ± 242.6", "**786.0 ± 171.1**", "847.7 ± 274.0"]  # the seed's: 614.9 > 573.7
+    assert "on 1 of 1 tasks measured (Hopper)" in section
+    assert "| Walker | — | — | — |" in section  # no runs yet: empty cells, not zeros
+    assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
