@@ -169,8 +169,8 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"- {n_done} of {len(runs)} runs complete. Each cell: final evaluation return (deterministic policy, 5 episodes)"
         " after 1M steps, mean ± std over the seeds (n). Bold: the highest mean − std of the row (the paper's criterion).",
-        "- Seed's numbers: returns on rllab-era MuJoCo tasks (Walker2d, Hopper, HalfCheetah of 2016, other reward and"
-        " episode conventions, a longer budget), so compare the K trends, not the values.",
+        "- Seed's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
+        " episode lengths differ), at a budget the seed does not state: compare the K trends, not the values.",
         "- Time: wall-clock seconds of a K = 2 or K = 4 run over a K = 1 run (2 runs shared 2 cores).",
         "",
     ]
