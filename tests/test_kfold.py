@@ -163,6 +163,7 @@ def test_method1_is_mean_of_independent_fold_updates():
         results.append(worker.policy.state_dict())
     for key, value in model.policy.state_dict().items():
         th.testing.assert_close(value, th.stack([r[key] for r in results]).mean(0), msg=key)
+    assert model._n_updates == worker._n_updates == start._n_updates + 1  # K fold updates count as one
 
 
 def test_fold_buffer_holds_exactly_the_fold_samples():

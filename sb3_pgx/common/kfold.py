@@ -9,7 +9,8 @@ Two ways to turn the K folds into one policy update:
   N / (K·n_k), so that the base algorithm's mean over the rollout equals the mean of the K per-fold means.
 * ``fold_aggregation="parameters"`` (Method 1): the base algorithm makes K separate updates from the same starting
   parameters (and the same optimiser state), each on its fold's samples and advantages; the parameters and the
-  optimiser moments (Adam's first and second moments) of the K results are then averaged.
+  optimiser moments (Adam's first and second moments) of the K results are then averaged. The base algorithm's
+  ``train/`` statistics (losses, KL, ...) logged for the iteration are those of the last fold's update.
 
 The policy's own value head is kept and trained by the base algorithm as usual (on the rollout's TD(λ) returns).
 It bootstraps the return targets of the fold critics where a rollout cuts a trajectory, and it is what
@@ -362,10 +363,12 @@ class KFoldMixin(ClassNamedLearn):
         normalised = self._normalised(advantages).astype(np.float32)
         start_params = copy.deepcopy(self.policy.state_dict())
         start_optimizer = copy.deepcopy(self.policy.optimizer.state_dict())
+        n_updates = self._n_updates
         fold_params, fold_optimizers = [], []
         for k in range(self.n_folds):
             self.policy.load_state_dict(start_params)
             self.policy.optimizer.load_state_dict(start_optimizer)
+            self._n_updates = n_updates  # the K fold updates are one update of the model (train/n_updates)
             self.rollout_buffer = self._fold_buffer(full_buffer, normalised, np.flatnonzero(fold_of.reshape(-1) == k))
             self._base_train_without_normalisation()
             fold_params.append(copy.deepcopy(self.policy.state_dict()))
