@@ -3,7 +3,8 @@
 # Walker2d-v5, Hopper-v5 and HalfCheetah-v5 with the seed's networks and data sizes (benchmarks/conf/kfold/), K = 1, 2, 4,
 # 3 seeds x 1M steps, plus the same grid for KFoldPPO with our settings (hyperparams/ppo_kfold.yml).
 # One grid (`kfold`), filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2,
-# TRPO Method 1 (its K = 1 runs are TRPO Method 2's), KFoldPPO. Resumable: finished runs are skipped.
+# TRPO Method 1 (its K = 1 runs are TRPO Method 2's), KFoldPPO. Resumable: finished runs are skipped; a failed run
+# does not stop the later tables (the script exits non-zero at the end).
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ SEEDS=${SEEDS:-"0 1 2"}
 ENVS="Walker2d-v5 Hopper-v5 HalfCheetah-v5"
 COMMON="--envs $ENVS --seeds $SEEDS --n-timesteps 1000000 --eval-freq 50000 --eval-episodes 5 --jobs $JOBS --threads 1 --status-every 900"
 
-grid() {  # grid <zoo algo> <hyperparameter file> <label prefix> <label suffix...>
+grid() {  # [EXTRA="KEY:VALUE ..."] grid <zoo algo> <hyperparameter file> <label prefix> <label suffix...>
   local algo=$1 conf=$2 prefix=$3 labels=() variants=() params=()
   shift 3
   for suffix in "$@"; do
@@ -20,12 +21,17 @@ grid() {  # grid <zoo algo> <hyperparameter file> <label prefix> <label suffix..
     [[ $suffix == m1_* ]] && method=parameters
     labels+=("$label")
     variants+=("$label=$algo:$conf")
-    params+=("$label=n_folds:$k fold_aggregation:'$method'")
+    params+=("$label=n_folds:$k fold_aggregation:'$method'${EXTRA:+ $EXTRA}")
   done
-  python benchmarks/run.py --name kfold --algos "${labels[@]}" --variant "${variants[@]}" --params "${params[@]}" $COMMON
+  python benchmarks/run.py --name kfold --algos "${labels[@]}" --variant "${variants[@]}" --params "${params[@]}" \
+    $COMMON || status=1
 }
 
+status=0
 grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4
 grid npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4
 grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4
-grid ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4
+# PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
+# trajectories. 8 envs (the same gradient steps per env step) give >= 8 pieces per rollout, for every K alike.
+EXTRA="n_envs:8" grid ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4
+exit $status

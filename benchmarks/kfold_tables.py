@@ -5,7 +5,8 @@
 For each of the seed's three tables (TRPO Method 1, TRPO Method 2, TNPG Method 2) and our KFoldPPO grid: the final
 evaluation return (deterministic policy, mean over the evaluation episodes) at the end of each run, mean ± std over
 seeds, for K = 1, 2, 4 on Walker2d / Hopper / HalfCheetah, the seed's numbers beside ours, the K with the highest
-mean − std in bold (the paper's criterion), the wall-clock time of K = 2 and 4 relative to K = 1, and learning curves.
+mean − std in bold (the paper's criterion), the CPU time of K = 2 and 4 relative to K = 1, the share of updates that
+fell back to contiguous pieces, and learning curves.
 Cells fill in as runs finish, so a partial grid gives partial tables.
 Written: ``<out>/kfold.md`` and ``<out>/kfold_<table>_<env>.png``.
 """
@@ -19,7 +20,8 @@ from datetime import datetime
 from pathlib import Path
 
 import numpy as np
-from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
+from kl_trace import parse_sb3_tables
+from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
 
 from sb3_pgx.plotting import plot_learning_curves
 
@@ -75,13 +77,16 @@ TABLES = (
 )
 
 
+MIN_SEEDS = 2  # a cell with fewer seeds has no spread: it is shown but neither bolded nor judged
+
+
 def lower_bound(values: np.ndarray) -> float | None:
-    """mean − std (population std, as in the cells) of the seeds' final returns; None without runs."""
-    return float(values.mean() - values.std()) if len(values) else None
+    """mean − std (population std, as in the cells) of the seeds' final returns; None below MIN_SEEDS seeds."""
+    return float(values.mean() - values.std()) if len(values) >= MIN_SEEDS else None
 
 
 def bold_best(cells: list[str], bounds: list[float | None]) -> list[str]:
-    """Bold the cell with the highest mean − std (only when at least two cells are filled)."""
+    """Bold the cell with the highest mean − std (only when at least two cells can be compared)."""
     filled = [b for b in bounds if b is not None]
     if len(filled) < 2:
         return cells
@@ -89,50 +94,82 @@ def bold_best(cells: list[str], bounds: list[float | None]) -> list[str]:
     return [f"**{cell}**" if i == best else cell for i, cell in enumerate(cells)]
 
 
-def wall_ratio(summaries: dict[int, AlgoSummary | None], k: int) -> str:
-    """Mean wall-clock seconds of K = k runs over those of K = 1 runs."""
+def run_seconds(run: RunResult) -> float | None:
+    """CPU seconds of a run (independent of what shared the cores), wall-clock seconds for older runs."""
+    value = run.record.get("cpu_seconds") or run.record.get("wall_seconds")
+    return float(value) if value else None
+
+
+def time_ratio(summaries: dict[int, AlgoSummary | None], k: int) -> str:
+    """Mean CPU (or wall-clock) seconds of the K = k runs over those of the K = 1 runs."""
 
     def seconds(summary: AlgoSummary | None) -> float | None:
-        values = [
-            float(run.record["wall_seconds"]) for run in (summary.runs if summary else []) if run.record.get("wall_seconds")
-        ]
+        values = [t for run in (summary.runs if summary else []) if (t := run_seconds(run)) is not None]
         return float(np.mean(values)) if values else None
 
     base, other = seconds(summaries[1]), seconds(summaries[k])
     return f"{other / base:.2f}x" if base and other else "—"
 
 
-def verdict(lower: dict[str, dict[int, float | None]]) -> str:
-    """Plain statement of the paper's claim (K > 1 raises mean − std) on our numbers."""
-    better, judged = [], 0
+def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
+    """Fraction of the updates of these runs whose rollout had fewer trajectories than folds (train/fold_fallback)."""
+    values = []
+    for run in runs:
+        log = logs / run.spec.run_id / "train.log"
+        if log.is_file():
+            values += [
+                t["train/fold_fallback"]
+                for t in parse_sb3_tables(log.read_text(errors="replace"))
+                if "train/fold_fallback" in t
+            ]
+    return float(np.mean(values)) if values else None
+
+
+def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int, int]]) -> str:
+    """Plain statement of the paper's claim (K > 1 raises mean − std) on our numbers, with the K and seeds used."""
+    findings, judged, better = [], 0, 0
     for task, bounds in lower.items():
-        base, folds = bounds[1], [v for k, v in bounds.items() if k > 1 and v is not None]
+        base = bounds[1]
+        folds = {k: v for k, v in bounds.items() if k > 1 and v is not None}
         if base is None or not folds:
             continue
         judged += 1
-        if max(folds) > base:
-            better.append(task)
+        best_k = max(folds, key=lambda k: folds[k])
+        better += folds[best_k] > base
+        relation = "above" if folds[best_k] > base else "not above"
+        n = f"n = {seeds[task][1]}/{seeds[task][best_k]}"
+        findings.append(f"{task}: K = {best_k} {relation} K = 1 ({folds[best_k]:.0f} vs {base:.0f}; {n})")
     if not judged:
-        return "Not enough runs yet to judge the claim."
-    return f"Higher mean − std with K > 1 than with K = 1 on {len(better)} of {judged} tasks measured" + (
-        f" ({', '.join(better)})." if better else "."
+        return f"Not enough runs yet to judge the claim (a cell needs >= {MIN_SEEDS} seeds)."
+    provisional = any(n < 3 for task in seeds for n in seeds[task].values() if n)
+    return (
+        ("Provisional (fewer than 3 seeds in some cells): " if provisional else "")
+        + f"mean − std higher with K > 1 than with K = 1 on {better} of {judged} tasks measured. "
+        + "; ".join(findings)
+        + "."
     )
 
 
-def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], out: Path) -> list[str]:
-    """The markdown of one table: ours beside the seed's, time ratios, the verdict and the learning curves."""
-    header = ["Task", *(f"K = {k} (ours)" for k in KS), "K = 2 / K = 1 time", "K = 4 / K = 1 time"]
+def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: Path, out: Path) -> list[str]:
+    """The markdown of one table: ours beside the seed's, cost ratios, the verdict and the learning curves."""
+    header = ["Task", *(f"K = {k} (ours)" for k in KS), "K = 2 / K = 1 CPU time", "K = 4 / K = 1 CPU time"]
     if table.seed:
         header += [f"K = {k} (seed)" for k in KS]
     lines = [f"## {table.title}", "", "| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
     lower: dict[str, dict[int, float | None]] = {}
+    seeds: dict[str, dict[int, int]] = {}
+    fold_runs: dict[int, list[RunResult]] = {k: [] for k in KS if k > 1}
     images = []
     for task, env in TASKS.items():
         summaries = {k: by_env.get(env, {}).get(label) for k, label in table.labels.items()}
         finals = {k: s.finals() if s else np.array([]) for k, s in summaries.items()}
         lower[task] = {k: lower_bound(finals[k]) for k in KS}
+        seeds[task] = {k: len(finals[k]) for k in KS}
+        for k, runs in fold_runs.items():
+            summary = summaries[k]
+            runs += summary.runs if summary else []
         ours = [f"{fmt_mean_std(finals[k])} (n={len(finals[k])})" if len(finals[k]) else "—" for k in KS]
-        row = [task, *bold_best(ours, [lower[task][k] for k in KS]), wall_ratio(summaries, 2), wall_ratio(summaries, 4)]
+        row = [task, *bold_best(ours, [lower[task][k] for k in KS]), time_ratio(summaries, 2), time_ratio(summaries, 4)]
         if table.seed:
             seed_cells = [f"{m:.1f} ± {s:.1f}" for m, s in table.seed[task]]
             row += bold_best(seed_cells, [m - s for m, s in table.seed[task]])
@@ -141,7 +178,12 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], out: P
         png = out / f"kfold_{table.key}_{env}.png"
         if plot_learning_curves(curves, f"{env}, {table.key}", png):
             images.append(f"![{env}, {table.key}]({png.name})")
-    return [*lines, "", verdict(lower), "", *images, ""]
+    rates = {k: fallback_rate(runs, logs) for k, runs in fold_runs.items()}
+    fallback = ", ".join(f"K = {k}: {rate:.0%}" for k, rate in rates.items() if rate is not None)
+    notes = [verdict(lower, seeds)]
+    if fallback:
+        notes.append(f"Updates whose rollout held fewer trajectories than folds (contiguous pieces used): {fallback}.")
+    return [*lines, "", *notes, "", *images, ""]
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -168,14 +210,18 @@ def main(argv: list[str] | None = None) -> int:
         "`benchmarks/kfold_tables.py`; runs by `benchmarks/kfold.sh`.",
         "",
         f"- {n_done} of {len(runs)} runs complete. Each cell: final evaluation return (deterministic policy, 5 episodes)"
-        " after 1M steps, mean ± std over the seeds (n). Bold: the highest mean − std of the row (the paper's criterion).",
+        " after 1M steps, mean ± std (population std) over the seeds (n). Bold: the highest mean − std of the row (the"
+        " paper's criterion), among cells with >= 2 seeds.",
+        "- TRPO with 50,000 steps per iteration makes only 20 updates in 1M steps, and the evaluation at 1M steps runs"
+        " during the last rollout, i.e. after 19 updates; TNPG (5,000 per iteration) makes 200.",
         "- Seed's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
         " episode lengths differ), at a budget the seed does not state: compare the K trends, not the values.",
-        "- Time: wall-clock seconds of a K = 2 or K = 4 run over a K = 1 run (2 runs shared 2 cores).",
+        "- CPU time: user + system seconds of a K = 2 or K = 4 run over a K = 1 run (measured by the runner, so it does not"
+        " depend on what else shared the cores; wall-clock seconds for runs recorded before the runner measured CPU).",
         "",
     ]
     for table in TABLES:
-        lines += render_table(table, by_env, args.out)
+        lines += render_table(table, by_env, folder, args.out)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / f"{args.name}.md").write_text("\n".join(lines))
     print(f"wrote {args.out / f'{args.name}.md'} ({n_done} complete runs)")

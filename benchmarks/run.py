@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import shlex
 import shutil
 import signal
@@ -55,6 +56,7 @@ class ActiveRun:
     log: IO[bytes]
     started_at: str
     started: float = field(default_factory=time.monotonic)
+    cpu_seconds: float | None = None  # set when the subprocess is reaped (see reap)
 
 
 def now_iso() -> str:
@@ -143,6 +145,11 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         parser.error(
             "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO:PATH and --params LABEL=OVERRIDES"
         )
+    if unknown := sorted(set(args.params) - set(args.algos)):
+        parser.error(f"--params for label(s) not in --algos: {', '.join(unknown)}")
+    if args.params and {"-params", "--hyperparams"} & set(extra):
+        # the zoo keeps only the last --hyperparams: the label's overrides would be silently dropped
+        parser.error("--params cannot be combined with -params/--hyperparams after `--`: put them in --params")
     args.logs = args.logs.resolve()
     return args, extra
 
@@ -234,6 +241,25 @@ def completion_problem(exit_code: int, n_timesteps: int | None, trained: int | N
     return ""
 
 
+def children_cpu_seconds() -> float:
+    """User + system CPU seconds of all reaped child processes of the runner so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def reap(active: ActiveRun) -> bool:
+    """Whether the run's subprocess has exited; if so, record its CPU time.
+
+    Children are reaped one at a time, so the growth of RUSAGE_CHILDREN across this ``poll`` is this run's CPU time:
+    unlike wall-clock time it does not depend on what else shared the cores.
+    """
+    before = children_cpu_seconds()
+    if active.process.poll() is None:
+        return False
+    active.cpu_seconds = children_cpu_seconds() - before
+    return True
+
+
 def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extra: list[str], interrupted: bool) -> dict:
     """Write ``done.json`` (complete run) or ``failed.json`` and return the record."""
     wall = time.monotonic() - active.started
@@ -256,6 +282,7 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
         "n_timesteps": n_timesteps,
         "trained_timesteps": trained,
         "wall_seconds": round(wall, 3),
+        "cpu_seconds": round(active.cpu_seconds, 3) if active.cpu_seconds is not None else None,
         "steps_per_second": round(n_timesteps / wall, 2) if n_timesteps else None,
         "n_envs": n_envs,
         "effective_eval_freq": max(args.eval_freq // n_envs, 1) * n_envs if n_envs and args.eval_freq > 0 else None,
@@ -369,7 +396,7 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 active = start_run(queued.pop(0), args, extra)
                 running.append(active)
                 log(f"start   {active.spec.label()} -> {active.folder / grid.LOG_FILE}")
-            for active in [a for a in running if a.process.poll() is not None]:
+            for active in [a for a in running if reap(a)]:
                 running.remove(active)
                 record = finish_run(active, active.process.returncode, args, extra, interrupted=False)
                 n_done += record["status"] == "done"

@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from types import ModuleType
 
+import pytest
+
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 TIMEOUT = 120  # seconds per subprocess; the whole test takes ~10 s
 
@@ -41,6 +43,7 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert (done["algo"], done["env"], done["seed"], done["exit_code"]) == ("ppg", "CartPole-v1", 0, 0)
     assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
     assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
+    assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"]  # the child's own CPU time (1 torch thread)
     assert "--eval-freq 500" in done["command"] and (run_folder / "train.log").is_file()
     assert list(run_folder.glob("ppg/CartPole-v1_*/evaluations.npz"))
     assert list(run_folder.glob("ppg/CartPole-v1_*/0.monitor.csv"))
@@ -107,40 +110,71 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
         config = grid.read_zoo_yaml(grid.experiment_dir(folder, label), "config.yml")
         assert (config["n_folds"], config["fold_aggregation"], config["n_envs"]) == (n_folds, aggregation, n_envs)
 
+    # overrides for a label that is not run, or that the zoo would drop, are refused
+    run = benchmark_module("run")
+    for bad in (["--params", "k9=n_folds:2"], ["--", "-params", "n_envs:4"]):
+        with pytest.raises(SystemExit):
+            run.parse_args([*grid_args, *bad])
+
     # a later invocation with other overrides warns instead of silently reusing the runs
     changed = run_script("run.py", *[a if a != "k1=n_folds:1" else "k1=n_folds:2" for a in grid_args])
     assert "k1 CartPole-v1 s0 is done with other settings (params" in changed.stdout, changed.stdout
 
 
 def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
-    """benchmarks/kfold_tables.py: per-K mean ± std of final returns, mean − std in bold, time ratios, verdict."""
+    """benchmarks/kfold_tables.py: per-K mean ± std of final returns, mean − std in bold, CPU-time ratios, verdict."""
+    import io
+
     import numpy as np
+    from stable_baselines3.common.logger import HumanOutputFormat, Logger
 
     grid = benchmark_module("grid")
     kfold_tables = benchmark_module("kfold_tables")
     logs, out = tmp_path / "logs", tmp_path / "results"
+
+    def finished_run(label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = ()) -> None:
+        spec = grid.RunSpec(label, env, seed)
+        folder = grid.run_dir(logs, "kfold", spec)
+        exp_dir = folder / "trpo_kfold" / f"{env}_1"
+        exp_dir.mkdir(parents=True)
+        results = np.array([[0.0, 0.0], [final, final]])
+        np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
+        grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
+        grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), **record})  # ... and at the end
+        stream = io.StringIO()
+        logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
+        for step, fallback in enumerate(fallbacks):
+            logger.record("train/fold_fallback", float(fallback))
+            logger.dump(step)
+        (folder / grid.LOG_FILE).write_text(stream.getvalue())
+
     finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
-    wall = {"trpo_k1": 100.0, "trpo_m2_k2": 150.0, "trpo_m2_k4": 250.0}
+    cpu = {"trpo_k1": 50.0, "trpo_m2_k2": 100.0, "trpo_m2_k4": 200.0}
+    fallbacks = {"trpo_k1": (), "trpo_m2_k2": (0, 0, 0, 1), "trpo_m2_k4": (1, 1)}
     for label, returns in finals.items():
         for seed, final in enumerate(returns):
-            spec = grid.RunSpec(label, "Hopper-v5", seed)
-            folder = grid.run_dir(logs, "kfold", spec)
-            exp_dir = folder / "trpo_kfold" / "Hopper-v5_1"
-            exp_dir.mkdir(parents=True)
-            results = np.array([[0.0, 0.0], [final, final]])
-            np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
-            grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
-            grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), "wall_seconds": wall[label]})  # ... and end
+            # wall-clock times that would give other ratios: the CPU times must be the ones used
+            record = {"cpu_seconds": cpu[label], "wall_seconds": 1000.0 - cpu[label]}
+            finished_run(label, "Hopper-v5", seed, final, record, fallbacks[label])
+    finished_run("trpo_k1", "Walker2d-v5", 0, 50.0, {"wall_seconds": 10.0})  # one seed: no spread yet
+    finished_run("trpo_m2_k2", "Walker2d-v5", 0, 20.0, {"wall_seconds": 30.0})
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
     section = markdown.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
-    (hopper,) = [line for line in section.splitlines() if line.startswith("| Hopper |")]
-    cells = [cell.strip() for cell in hopper.strip("|").split("|")]
-    # K=1: 200 ± 100 (lower bound 100); K=2: 200 ± 10 (190, the best); K=4: 200 ± 200 (0)
-    assert cells[1:4] == ["200.0 ± 100.0 (n=2)", "**200.0 ± 10.0 (n=2)**", "200.0 ± 200.0 (n=2)"]
-    assert cells[4:6] == ["1.50x", "2.50x"]
-    assert cells[6:] == ["727.7 ± 242.6", "**786.0 ± 171.1**", "847.7 ± 274.0"]  # the seed's: 614.9 > 573.7
-    assert "on 1 of 1 tasks measured (Hopper)" in section
-    assert "| Walker | — | — | — |" in section  # no runs yet: empty cells, not zeros
+    rows = {
+        line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")]
+        for line in section.splitlines()
+        if line.startswith("| ")
+    }
+    # Hopper, K=1: 200 ± 100 (lower bound 100); K=2: 200 ± 10 (190, the best); K=4: 200 ± 200 (0)
+    assert rows["Hopper"][1:4] == ["200.0 ± 100.0 (n=2)", "**200.0 ± 10.0 (n=2)**", "200.0 ± 200.0 (n=2)"]
+    assert rows["Hopper"][4:6] == ["2.00x", "4.00x"]  # CPU seconds, not wall-clock
+    assert rows["Hopper"][6:] == ["727.7 ± 242.6", "**786.0 ± 171.1**", "847.7 ± 274.0"]  # the seed's: 614.9 > 573.7
+    # Walker: single seeds are shown, not bolded, not judged; the wall-clock fallback gives the ratio
+    assert rows["Walker"][1:5] == ["50.0 ± 0.0 (n=1)", "20.0 ± 0.0 (n=1)", "—", "3.00x"]
+    assert rows["Cheetah"][1:4] == ["—", "—", "—"]  # no runs yet: empty cells, not zeros
+    assert "Provisional (fewer than 3 seeds in some cells): mean − std higher with K > 1 than with K = 1 on 1 of 1" in section
+    assert "Hopper: K = 2 above K = 1 (190 vs 100; n = 2/2)" in section
+    assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")

@@ -1,15 +1,19 @@
 # K-fold benchmark (issue 5), the seed's TRPO setting (seed 002, Kota et al. arXiv 1701.00867): 50,000 steps per
 # iteration, policy MLP 100-50(-25) with tanh, baseline MLP 32-32 fitted with Adam, K set per run
 # (benchmarks/kfold.sh: --params n_folds / fold_aggregation).
-# * Policy net: pi=[100, 50] with tanh. The seed's third layer (25 units, no nonlinearity) followed by the linear
-#   mean layer is one linear map of rank <= 25 >= the action dimension, so it spans the same functions; and a
-#   natural-gradient step is invariant (to first order) to such a reparametrisation.
-# * Baselines: every critic is the seed's 32-32 tanh MLP trained with Adam (lr 1e-3, 10 epochs of minibatches of 500):
-#   the fold critics (K > 1) and the policy's own value head, which is the K = 1 baseline ("fit after use", rllab's
-#   order) and bootstraps the return targets at the rollout cut.
+# * Policy net: pi=[100, 50] with tanh (SB3 applies one activation to every hidden layer). The seed's third layer
+#   (25 units, no nonlinearity) followed by the linear mean layer is a single linear map of rank at most 25, which is
+#   more than the action dimension (3 or 6), so both nets represent the same functions; the training dynamics differ
+#   somewhat (a natural-gradient step is only approximately invariant to the reparametrisation, with CG damping).
+# * Baselines: the seed says 32-32 MLP trained with Adam. Our choices: tanh (the policy's activation, which SB3 and
+#   the fold critics share; rllab's regressor defaulted to ReLU), lr 1e-3, 10 epochs of minibatches of 500. The same
+#   critic serves as the fold critics (K > 1) and as the policy's own value head, which is the K = 1 baseline ("fit
+#   after use", rllab's order) and bootstraps the return targets at the rollout cut.
 # * gae_lambda 1 (the paper's Monte-Carlo return minus baseline), gamma 0.99 and KL step 0.01 (rllab's defaults);
-#   sb3-contrib TRPO defaults otherwise. Observations and rewards normalised (VecNormalize), which rllab's baselines
-#   did internally for their targets.
+#   sb3-contrib TRPO's defaults otherwise (cg_damping 0.1, 15 CG steps; rllab used other values).
+# * Deviation: VecNormalize normalises observations (for the policy and the critics) and scales rewards, which the
+#   seed's rllab setup did not do; with raw MuJoCo observations and returns of several hundred, small Adam critics
+#   fit poorly. Evaluation returns are the raw, unnormalised ones.
 Walker2d-v5: &trpo
   normalize: true
   n_envs: 1
