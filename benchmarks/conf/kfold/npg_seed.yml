@@ -1,7 +1,6 @@
 # K-fold benchmark (issue 5), the seed's TNPG setting (seed 002): 5,000 steps per iteration, truncated natural
 # gradient with the step scaled to KL 0.01 (rllab's TNPG default); networks, baselines and deviations (VecNormalize)
-# as in trpo_seed.yml
-# (32-32 Adam critics; minibatches of 100 for the 5,000-step batches).
+# as in trpo_seed.yml (32-32 Adam critics; minibatches of 100 for the 5,000-step batches).
 Walker2d-v5: &npg
   normalize: true
   n_envs: 1
