@@ -1,7 +1,9 @@
-# rl-zoo3-format hyperparameters for sb3_pgx.AdaptiveKLPPO (key: ppo_kl).
-# Rollout and optimiser settings are rl-zoo3's tuned PPO entries for the same task (MuJoCo -v5 from its -v4 ones), so
-# the comparison with PPO isolates the trust-region mechanism; clipping is removed (the paper's pure penalty method),
-# with d_targ = 0.01 (the paper's best of 0.003/0.01/0.03) and beta_0 = 1. Schedules on clip_range are dropped.
+# rl-zoo3-format hyperparameters for sb3_pgx.AdaptiveKLPPO (key: ppo_kl). Pure penalty (no clipping), beta_0 = 1.
+# Classic control and LunarLander: rl-zoo3's tuned PPO entries for the same task (schedules on clip_range dropped)
+# with d_targ = 0.01, the PPO paper's best of 0.003/0.01/0.03.
+# MuJoCo: the PPO paper's settings (Schulman et al. 2017, Table 3; SB3's PPO defaults) with the kl_target that did best
+# per task in our benchmark (benchmarks/kl_penalty.sh, 3 seeds x 500k steps, benchmarks/results/kl_penalty.md):
+# Hopper 0.003, Walker2d 0.03, HalfCheetah 0.01 (which stays behind PPO's clipping on HalfCheetah).
 CartPole-v1:
   n_envs: 8
   n_timesteps: 100000.0
@@ -63,47 +65,39 @@ LunarLanderContinuous-v3:
 Hopper-v5:
   normalize: true
   n_envs: 1
-  policy: MlpPolicy
   n_timesteps: 1000000.0
-  batch_size: 32
-  n_steps: 512
-  gamma: 0.999
-  learning_rate: 9.80828e-05
-  ent_coef: 0.00229519
-  n_epochs: 5
-  gae_lambda: 0.99
-  max_grad_norm: 0.7
-  vf_coef: 0.835671
-  policy_kwargs: dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]) )
-  kl_target: 0.01
+  policy: MlpPolicy
+  n_steps: 2048
+  batch_size: 64
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  kl_target: 0.003
 Walker2d-v5:
   normalize: true
   n_envs: 1
-  policy: MlpPolicy
   n_timesteps: 1000000.0
-  batch_size: 32
-  n_steps: 512
+  policy: MlpPolicy
+  n_steps: 2048
+  batch_size: 64
+  n_epochs: 10
+  learning_rate: 0.0003
   gamma: 0.99
-  learning_rate: 5.05041e-05
-  ent_coef: 0.000585045
-  n_epochs: 20
   gae_lambda: 0.95
-  max_grad_norm: 1
-  vf_coef: 0.871923
-  kl_target: 0.01
+  ent_coef: 0.0
+  kl_target: 0.03
 HalfCheetah-v5:
   normalize: true
   n_envs: 1
-  policy: MlpPolicy
   n_timesteps: 1000000.0
+  policy: MlpPolicy
+  n_steps: 2048
   batch_size: 64
-  n_steps: 512
-  gamma: 0.98
-  learning_rate: 2.0633e-05
-  ent_coef: 0.000401762
-  n_epochs: 20
-  gae_lambda: 0.92
-  max_grad_norm: 0.8
-  vf_coef: 0.58096
-  policy_kwargs: dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]) )
+  n_epochs: 10
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.0
   kl_target: 0.01
