@@ -3,7 +3,7 @@
 # with d_targ = 0.01, the PPO paper's best of 0.003/0.01/0.03.
 # MuJoCo: the PPO paper's settings (Schulman et al. 2017, Table 3; SB3's PPO defaults) with the kl_target that did best
 # per task in our benchmark (benchmarks/kl_penalty.sh, 3 seeds x 500k steps, benchmarks/results/kl_penalty.md):
-# Hopper 0.003, Walker2d 0.03, HalfCheetah 0.01 (which stays behind PPO's clipping on HalfCheetah).
+# Hopper 0.003, Walker2d 0.03, HalfCheetah 0.03 (which stays behind PPO's clipping on HalfCheetah).
 CartPole-v1:
   n_envs: 8
   n_timesteps: 100000.0
@@ -100,4 +100,4 @@ HalfCheetah-v5:
   gamma: 0.99
   gae_lambda: 0.95
   ent_coef: 0.0
-  kl_target: 0.01
+  kl_target: 0.03
