@@ -31,49 +31,56 @@ TASKS = {"Walker": "Walker2d-v5", "Hopper": "Hopper-v5", "Cheetah": "HalfCheetah
 
 @dataclass(frozen=True)
 class Table:
-    key: str
+    algo: str  # label prefix of benchmarks/kfold.sh: trpo, npg, ppo
+    method: str  # m1 (parameter averaging) or m2 (gradient averaging); K = 1 is the same run for both
     title: str
-    labels: dict[int, str]  # K -> run label of benchmarks/kfold.sh
     seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (seed 002)
 
+    @property
+    def key(self) -> str:
+        return f"{self.algo}_{self.method}"
+
+    @property
+    def labels(self) -> dict[int, str]:
+        """K -> run label of benchmarks/kfold.sh."""
+        return {k: f"{self.algo}_k1" if k == 1 else f"{self.key}_k{k}" for k in KS}
+
+
+# TRPO with K = 1 (no folds) is one column of both TRPO tables in the seed, as in our grid
+TRPO_K1 = {"Walker": (911.0, 681.0), "Hopper": (727.7, 242.6), "Cheetah": (1595.1, 404.4)}
 
 TABLES = (
     Table(
-        "trpo_m1",
+        "trpo",
+        "m1",
         "Method 1 (parameter averaging) with TRPO and data size of 50,000",
-        {1: "trpo_k1", 2: "trpo_m1_k2", 4: "trpo_m1_k4"},
         {
-            "Walker": ((911.0, 681.0), (1015.7, 327.3), (938.7, 462.1)),
-            "Hopper": ((727.7, 242.6), (723.7, 190.5), (721.4, 149.5)),
-            "Cheetah": ((1595.1, 404.4), (1528.5, 406.6), (1383.8, 356.1)),
+            "Walker": (TRPO_K1["Walker"], (1015.7, 327.3), (938.7, 462.1)),
+            "Hopper": (TRPO_K1["Hopper"], (723.7, 190.5), (721.4, 149.5)),
+            "Cheetah": (TRPO_K1["Cheetah"], (1528.5, 406.6), (1383.8, 356.1)),
         },
     ),
     Table(
-        "trpo_m2",
+        "trpo",
+        "m2",
         "Method 2 (gradient averaging) with TRPO and data size of 50,000",
-        {1: "trpo_k1", 2: "trpo_m2_k2", 4: "trpo_m2_k4"},
         {
-            "Walker": ((911.0, 681.0), (1035.0, 491.1), (1092.8, 401.2)),
-            "Hopper": ((727.7, 242.6), (786.0, 171.1), (847.7, 274.0)),
-            "Cheetah": ((1595.1, 404.4), (1664.1, 337.1), (1676.1, 333.4)),
+            "Walker": (TRPO_K1["Walker"], (1035.0, 491.1), (1092.8, 401.2)),
+            "Hopper": (TRPO_K1["Hopper"], (786.0, 171.1), (847.7, 274.0)),
+            "Cheetah": (TRPO_K1["Cheetah"], (1664.1, 337.1), (1676.1, 333.4)),
         },
     ),
     Table(
-        "npg_m2",
+        "npg",
+        "m2",
         "Method 2 with TNPG and data size of 5,000",
-        {1: "npg_k1", 2: "npg_m2_k2", 4: "npg_m2_k4"},
         {
             "Walker": ((299.4, 154.0), (316.6, 164.6), (336.7, 91.9)),
             "Hopper": ((331.4, 42.6), (317.3, 29.5), (344.7, 31.9)),
             "Cheetah": ((609.5, 215.3), (445.9, 228.8), (445.9, 181.9)),
         },
     ),
-    Table(
-        "ppo_m2",
-        "Method 2 with KFoldPPO and our settings (hyperparams/ppo_kfold.yml; not in the seed)",
-        {1: "ppo_k1", 2: "ppo_m2_k2", 4: "ppo_m2_k4"},
-        None,
-    ),
+    Table("ppo", "m2", "Method 2 with KFoldPPO and our settings (hyperparams/ppo_kfold.yml; not in the seed)", None),
 )
 
 
