@@ -62,7 +62,7 @@ LunarLanderContinuous-v3:
   n_epochs: 4
   ent_coef: 0.01
   kl_target: 0.01
-Hopper-v5:
+Hopper-v5: &mujoco
   normalize: true
   n_envs: 1
   n_timesteps: 1000000.0
@@ -76,28 +76,8 @@ Hopper-v5:
   ent_coef: 0.0
   kl_target: 0.003
 Walker2d-v5:
-  normalize: true
-  n_envs: 1
-  n_timesteps: 1000000.0
-  policy: MlpPolicy
-  n_steps: 2048
-  batch_size: 64
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.99
-  gae_lambda: 0.95
-  ent_coef: 0.0
+  <<: *mujoco
   kl_target: 0.03
 HalfCheetah-v5:
-  normalize: true
-  n_envs: 1
-  n_timesteps: 1000000.0
-  policy: MlpPolicy
-  n_steps: 2048
-  batch_size: 64
-  n_epochs: 10
-  learning_rate: 0.0003
-  gamma: 0.99
-  gae_lambda: 0.95
-  ent_coef: 0.0
+  <<: *mujoco
   kl_target: 0.03
