@@ -23,6 +23,21 @@ def run_script(script: str, *args: str) -> subprocess.CompletedProcess:
     return result
 
 
+def sb3_stdout(updates: list[dict]) -> str:
+    """What SB3's stdout logger prints for these updates (one table of ``{"section/key": value}`` per dump)."""
+    import io
+
+    from stable_baselines3.common.logger import HumanOutputFormat, Logger
+
+    stream = io.StringIO()
+    logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
+    for step, update in enumerate(updates):
+        for key, value in update.items():
+            logger.record(key, value)
+        logger.dump(step)
+    return stream.getvalue()
+
+
 def benchmark_module(name: str) -> ModuleType:
     """Import one of the benchmark scripts (benchmarks/ is a folder of scripts, not a package)."""
     sys.path.insert(0, str(BENCHMARKS))
@@ -64,24 +79,13 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
 
 def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
     """benchmarks/kl_trace.py parses SB3's stdout tables back into the values that were logged."""
-    import io
-
-    from stable_baselines3.common.logger import HumanOutputFormat, Logger
-
     kl_trace = benchmark_module("kl_trace")
 
-    stream = io.StringIO()
-    logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
     logged = [(2048, 0.0123, 1.0), (4096, 0.004, 2.0), (6144, 0.05, 1.0)]
-    for steps, kl, beta in logged:
-        logger.record("rollout/ep_rew_mean", -3.5)
-        logger.record("time/total_timesteps", steps)
-        logger.record("train/kl", kl)
-        logger.record("train/kl_coef", beta)
-        logger.record("train/kl_target", 0.01)
-        logger.dump(steps)
+    keys = ("time/total_timesteps", "train/kl", "train/kl_coef")
+    text = sb3_stdout([{"rollout/ep_rew_mean": -3.5, **dict(zip(keys, row)), "train/kl_target": 0.01} for row in logged])
     log = tmp_path / "train.log"
-    log.write_text("Loading hyperparameters\n" + stream.getvalue())
+    log.write_text("Loading hyperparameters\n" + text)
 
     trace = kl_trace.kl_trace(log)
     assert trace["timesteps"].tolist() == [s for s, _, _ in logged]
@@ -123,10 +127,7 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
 
 def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     """benchmarks/kfold_tables.py: per-K mean ± std of final returns, mean − std in bold, CPU-time ratios, verdict."""
-    import io
-
     import numpy as np
-    from stable_baselines3.common.logger import HumanOutputFormat, Logger
 
     grid = benchmark_module("grid")
     kfold_tables = benchmark_module("kfold_tables")
@@ -141,12 +142,7 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
         np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
         grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
         grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), **record})  # ... and at the end
-        stream = io.StringIO()
-        logger = Logger(folder=None, output_formats=[HumanOutputFormat(stream)])
-        for step, fallback in enumerate(fallbacks):
-            logger.record("train/fold_fallback", float(fallback))
-            logger.dump(step)
-        (folder / grid.LOG_FILE).write_text(stream.getvalue())
+        (folder / grid.LOG_FILE).write_text(sb3_stdout([{"train/fold_fallback": float(f)} for f in fallbacks]))
 
     finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
     cpu = {"trpo_k1": 50.0, "trpo_m2_k2": 100.0, "trpo_m2_k4": 200.0}
