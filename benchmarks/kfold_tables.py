@@ -221,6 +221,8 @@ def main(argv: list[str] | None = None) -> int:
         " paper's criterion), among cells with >= 2 seeds.",
         "- TRPO with 50,000 steps per iteration makes only 20 updates in 1M steps, and the evaluation at 1M steps runs"
         " during the last rollout, i.e. after 19 updates; TNPG (5,000 per iteration) makes 200.",
+        "- Sampling: TRPO and TNPG collect each iteration's batch from 8 envs (8 x 6,250 and 8 x 625 steps;"
+        " `benchmarks/conf/kfold/`), KFoldPPO from 8 envs x its entry's n_steps.",
         "- Seed's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
         " episode lengths differ), at a budget the seed does not state: compare the K trends, not the values.",
         "- CPU time: user + system seconds of a K = 2 or K = 4 run over a K = 1 run (measured by the runner, so it does not"

@@ -1,13 +1,14 @@
 # K-fold benchmark (issue 5), the seed's TNPG setting (seed 002): 5,000 steps per iteration, truncated natural
 # gradient with the step scaled to KL 0.01 (rllab's TNPG default); networks, baselines and deviations (VecNormalize)
-# as in trpo_seed.yml (32-32 Adam critics; minibatches of 100 for the 5,000-step batches).
+# as in trpo_seed.yml (32-32 Adam critics; minibatches of 100 for the 5,000-step batches;
+# 8 envs x 625 steps, as 8 x 6,250 there).
 Walker2d-v5: &npg
   normalize: true
-  n_envs: 1
+  n_envs: 8
   n_timesteps: 1000000.0
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=dict(pi=[100, 50], vf=[32, 32]), activation_fn=nn.Tanh)
-  n_steps: 5000
+  n_steps: 625
   gamma: 0.99
   gae_lambda: 1.0
   step_mode: kl

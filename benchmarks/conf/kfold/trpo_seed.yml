@@ -14,13 +14,16 @@
 # * Deviation: VecNormalize normalises observations (for the policy and the critics) and scales rewards, which the
 #   seed's rllab setup did not do; with raw MuJoCo observations and returns of several hundred, small Adam critics
 #   fit poorly. Evaluation returns are the raw, unnormalised ones.
+# * Sampling: 8 envs x 6,250 steps = the seed's 50,000 steps per iteration. The batch forward passes of 8 envs make a
+#   run 3.5x faster (4,700 against 1,350 steps/s on Walker2d-v5, measured); the batch has 7 more trajectory pieces
+#   cut by the rollout boundary (they are bootstrapped by the value head, like the single cut with 1 env).
 Walker2d-v5: &trpo
   normalize: true
-  n_envs: 1
+  n_envs: 8
   n_timesteps: 1000000.0
   policy: MlpPolicy
   policy_kwargs: dict(net_arch=dict(pi=[100, 50], vf=[32, 32]), activation_fn=nn.Tanh)
-  n_steps: 50000
+  n_steps: 6250
   gamma: 0.99
   gae_lambda: 1.0
   target_kl: 0.01
