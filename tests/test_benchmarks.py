@@ -177,3 +177,37 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "Hopper: K = 2 above K = 1 (190 vs 100; n = 2/2)" in section
     assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize(("algo", "conf", "batch"), [("trpo_kfold", "trpo_seed.yml", 50_000), ("npg_kfold", "npg_seed.yml", 5_000)])
+def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str, batch: int, tmp_path: Path) -> None:
+    """The K-fold grid's configurations, built through rl-zoo3 as benchmarks/kfold.sh runs them, collect the seed's
+    data size per iteration and use its networks (policy 100-50 tanh, fold critics 32-32), for K = 4."""
+    import argparse
+
+    import rl_zoo3
+    from rl_zoo3.exp_manager import ExperimentManager
+    from torch import nn
+
+    from sb3_pgx.zoo import register_algorithms
+
+    register_algorithms()
+    path = BENCHMARKS / "conf" / "kfold" / conf
+    for env_id in ("Walker2d-v5", "Hopper-v5", "HalfCheetah-v5"):
+        args = argparse.Namespace()
+        manager = ExperimentManager(
+            args, algo, env_id, str(tmp_path), config=str(path), hyperparams={"n_folds": 4}, verbose=0, seed=0
+        )
+        model, _ = manager.setup_experiment()
+        try:
+            assert type(model) is rl_zoo3.ALGOS[algo]
+            assert model.n_steps * model.get_env().num_envs == batch
+            pi_layers = [m for m in model.policy.mlp_extractor.policy_net if isinstance(m, nn.Linear)]
+            assert [m.out_features for m in pi_layers] == [100, 50]
+            assert isinstance(model.policy.mlp_extractor.policy_net[1], nn.Tanh)
+            assert model.n_folds == 4 and len(model.fold_critics) == 4
+            for critic in model.fold_critics:
+                hidden = [m.out_features for m in critic.modules() if isinstance(m, nn.Linear)][:-1]
+                assert hidden == [32, 32]
+        finally:
+            model.get_env().close()
