@@ -179,7 +179,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
 
 
-@pytest.mark.parametrize(("algo", "conf", "batch"), [("trpo_kfold", "trpo_seed.yml", 50_000), ("npg_kfold", "npg_seed.yml", 5_000)])
+@pytest.mark.parametrize(
+    ("algo", "conf", "batch"), [("trpo_kfold", "trpo_seed.yml", 50_000), ("npg_kfold", "npg_seed.yml", 5_000)]
+)
 def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str, batch: int, tmp_path: Path) -> None:
     """The K-fold grid's configurations, built through rl-zoo3 as benchmarks/kfold.sh runs them, collect the seed's
     data size per iteration and use its networks (policy 100-50 tanh, fold critics 32-32), for K = 4."""
