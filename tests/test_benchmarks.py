@@ -11,6 +11,8 @@ from types import ModuleType
 
 import pytest
 
+from tests.zoo import zoo_model
+
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 TIMEOUT = 120  # seconds per subprocess; the whole test takes ~10 s
 
@@ -185,23 +187,11 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
 def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str, batch: int, tmp_path: Path) -> None:
     """The K-fold grid's configurations, built through rl-zoo3 as benchmarks/kfold.sh runs them, collect the seed's
     data size per iteration and use its networks (policy 100-50 tanh, fold critics 32-32), for K = 4."""
-    import argparse
-
     import rl_zoo3
-    from rl_zoo3.exp_manager import ExperimentManager
     from torch import nn
 
-    from sb3_pgx.zoo import register_algorithms
-
-    register_algorithms()
-    path = BENCHMARKS / "conf" / "kfold" / conf
     for env_id in ("Walker2d-v5", "Hopper-v5", "HalfCheetah-v5"):
-        args = argparse.Namespace()
-        manager = ExperimentManager(
-            args, algo, env_id, str(tmp_path), config=str(path), hyperparams={"n_folds": 4}, verbose=0, seed=0
-        )
-        model, _ = manager.setup_experiment()
-        try:
+        with zoo_model(algo, env_id, BENCHMARKS / "conf" / "kfold" / conf, tmp_path, n_folds=4) as model:
             assert type(model) is rl_zoo3.ALGOS[algo]
             assert model.n_steps * model.get_env().num_envs == batch
             pi_layers = [m for m in model.policy.mlp_extractor.policy_net if isinstance(m, nn.Linear)]
@@ -211,5 +201,3 @@ def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str,
             for critic in model.fold_critics:
                 hidden = [m.out_features for m in critic.modules() if isinstance(m, nn.Linear)][:-1]
                 assert hidden == [32, 32]
-        finally:
-            model.get_env().close()

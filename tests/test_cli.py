@@ -11,6 +11,7 @@ import yaml
 
 from sb3_pgx.cli import with_default_conf_file
 from sb3_pgx.zoo import ZOO_ALGOS, bundled_hyperparams, hyperparams_dir
+from tests.zoo import zoo_model
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -39,22 +40,11 @@ def _bundled_entries() -> list[tuple[str, str, dict]]:
 def test_every_bundled_entry_builds_its_model(algo, env_id, entry, tmp_path):
     """Each entry of each bundled YAML goes through rl-zoo3's own preprocessing into a model, so a misspelt key
     (which the algorithm's constructor rejects) or a bad value is caught without training."""
-    import argparse
-
     import rl_zoo3
-    from rl_zoo3.exp_manager import ExperimentManager
 
-    from sb3_pgx.zoo import register_algorithms  # importing sb3_pgx also registers the path-following envs
-
-    register_algorithms()
-    conf = hyperparams_dir() / f"{algo}.yml"
-    manager = ExperimentManager(argparse.Namespace(), algo, env_id, str(tmp_path), config=str(conf), verbose=0, seed=0)
-    model, _ = manager.setup_experiment()
-    try:
+    with zoo_model(algo, env_id, hyperparams_dir() / f"{algo}.yml", tmp_path) as model:
         assert type(model) is rl_zoo3.ALGOS[algo]
         assert model.get_env().num_envs == entry.get("n_envs", 1)
-    finally:
-        model.get_env().close()
 
 
 def test_default_conf_file_only_for_our_algorithms():
