@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from typing import Any, ClassVar
 
@@ -262,7 +263,7 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
             buffers = self.kfac.block_tensors(self._momentum_buffer)
             direction = {name: x + momentum * buffers[name] if name in buffers else x for name, x in natural.items()}
         quadratic_kl = 0.5 * learning_rate**2 * self.kfac.quadratic_form(direction)
-        if not (quadratic_kl >= 0 and th.isfinite(th.tensor(quadratic_kl))):
+        if not (quadratic_kl >= 0 and math.isfinite(quadratic_kl)):
             return float("nan"), 0.0
         scale = min(1.0, (self.kl_clip / quadratic_kl) ** 0.5) if quadratic_kl > 0 else 1.0
         return quadratic_kl * scale**2, scale
