@@ -5,14 +5,18 @@ A grid ``NAME`` lives in ``<logs>/<NAME>/``::
     grid.json                       one entry per invocation of run.py (argv, date, requested runs)
     <algo>_<env>_s<seed>/           one folder per run, passed to the zoo as ``-f``
         run.json                    what is being run: algo, env, seed, budget, exact command, start time
-        train.log                   stdout + stderr of the training subprocess
+        train.log                   stdout + stderr of the training subprocess (train.log.gz once it has finished)
         done.json                   written only when the run finished completely (run.py skips these)
         failed.json                 written when the run failed or was interrupted (run.py restarts these)
         <algo>/<env>_1/             rl-zoo3's experiment folder: evaluations.npz, *.monitor.csv, model, config
+
+The small files of a run (the JSON records, the compressed log, ``evaluations.npz`` and the zoo's YAML files) are
+committed to git (see .gitignore), so that tables can be rebuilt and grids resumed on another machine.
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 import zipfile
@@ -28,6 +32,7 @@ RUN_FILE = "run.json"
 DONE_FILE = "done.json"
 FAILED_FILE = "failed.json"
 LOG_FILE = "train.log"
+LOG_ARCHIVE = "train.log.gz"
 
 
 @dataclass(frozen=True, order=True)
@@ -75,6 +80,24 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2, sort_keys=False) + "\n")
     os.replace(tmp, path)
+
+
+def archive_log(folder: Path) -> None:
+    """Compress a finished run's ``train.log`` into ``train.log.gz`` (about 10x smaller, so it can be committed)."""
+    log = folder / LOG_FILE
+    if log.is_file():
+        with gzip.open(folder / LOG_ARCHIVE, "wb") as archive:
+            archive.write(log.read_bytes())
+        log.unlink()
+
+
+def read_log(folder: Path) -> str:
+    """A run's training log: ``train.log`` while it runs, ``train.log.gz`` after it finished ("" if neither)."""
+    if (folder / LOG_FILE).is_file():
+        return (folder / LOG_FILE).read_text(errors="replace")
+    if (folder / LOG_ARCHIVE).is_file():
+        return gzip.decompress((folder / LOG_ARCHIVE).read_bytes()).decode(errors="replace")
+    return ""
 
 
 def run_status(folder: Path) -> str:

@@ -5,11 +5,13 @@
 # One grid (`kfold`), filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2,
 # TRPO Method 1 (its K = 1 runs are TRPO Method 2's), KFoldPPO. Resumable: finished runs are skipped; a failed run
 # does not stop the later tables (the script exits non-zero at the end).
+# TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1".
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-"0 1 2"}
+TABLES=${TABLES:-"trpo_m2 npg_m2 trpo_m1 ppo"}
 ENVS="Walker2d-v5 Hopper-v5 HalfCheetah-v5"
 COMMON="--envs $ENVS --seeds $SEEDS --n-timesteps 1000000 --eval-freq 50000 --eval-episodes 5 --jobs $JOBS --threads 1 --status-every 900"
 
@@ -28,10 +30,15 @@ grid() {  # [EXTRA="KEY:VALUE ..."] grid <zoo algo> <hyperparameter file> <label
 }
 
 status=0
-grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4
-grid npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4
-grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4
-# PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
-# trajectories. 8 envs (the same gradient steps per env step) give >= 8 pieces per rollout, for every K alike.
-EXTRA="n_envs:8" grid ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4
+for table in $TABLES; do
+  case $table in
+    trpo_m2) grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4 ;;
+    npg_m2) grid npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 ;;
+    trpo_m1) grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4 ;;
+    # PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
+    # trajectories. 8 envs (the same gradient steps per env step) give >= 8 pieces per rollout, for every K alike.
+    ppo) EXTRA="n_envs:8" grid ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 ;;
+    *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo)" >&2; exit 2 ;;
+  esac
+done
 exit $status

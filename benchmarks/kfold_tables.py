@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 
+import grid
 import numpy as np
 from kl_trace import parse_sb3_tables
 from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
@@ -122,13 +123,8 @@ def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
     """Fraction of the updates of these runs whose rollout had fewer trajectories than folds (train/fold_fallback)."""
     values = []
     for run in runs:
-        log = logs / run.spec.run_id / "train.log"
-        if log.is_file():
-            values += [
-                t["train/fold_fallback"]
-                for t in parse_sb3_tables(log.read_text(errors="replace"))
-                if "train/fold_fallback" in t
-            ]
+        tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
+        values += [t["train/fold_fallback"] for t in tables if "train/fold_fallback" in t]
     return float(np.mean(values)) if values else None
 
 

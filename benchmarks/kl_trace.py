@@ -18,6 +18,7 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
+import grid
 import numpy as np
 
 TOLERANCE = 1.5
@@ -50,9 +51,9 @@ def parse_sb3_tables(text: str) -> list[dict[str, float]]:
     return tables
 
 
-def kl_trace(log: Path) -> dict[str, np.ndarray]:
-    """Per update: ``timesteps``, ``kl``, ``kl_coef`` and ``kl_target`` from one run's ``train.log``."""
-    rows = [t for t in parse_sb3_tables(log.read_text(errors="replace")) if "train/kl" in t and "train/kl_coef" in t]
+def kl_trace(log: str) -> dict[str, np.ndarray]:
+    """Per update: ``timesteps``, ``kl``, ``kl_coef`` and ``kl_target`` from the text of one run's training log."""
+    rows = [t for t in parse_sb3_tables(log) if "train/kl" in t and "train/kl_coef" in t]
     keys = {"timesteps": "time/total_timesteps", "kl": "train/kl", "kl_coef": "train/kl_coef", "kl_target": "train/kl_target"}
     return {name: np.array([row.get(key, np.nan) for row in rows]) for name, key in keys.items()}
 
@@ -75,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         run = json.loads(done.read_text())
         if run.get("status") != "done":
             continue
-        trace = kl_trace(done.parent / "train.log")
+        trace = kl_trace(grid.read_log(done.parent))
         if len(trace["kl"]):
             traces[run["env"]][run["algo"]].append((run["seed"], trace))
     if not traces:

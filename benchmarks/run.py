@@ -295,6 +295,7 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     if problem:
         record["log_tail"] = log_tail(active.folder / grid.LOG_FILE)
     grid.write_json(active.folder / (grid.FAILED_FILE if problem else grid.DONE_FILE), record)
+    grid.archive_log(active.folder)
     return record
 
 

@@ -61,7 +61,8 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
     assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
     assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"]  # the child's own CPU time (1 torch thread)
-    assert "--eval-freq 500" in done["command"] and (run_folder / "train.log").is_file()
+    assert "--eval-freq 500" in done["command"] and not (run_folder / "train.log").exists()
+    assert "Loading hyperparameters from" in benchmark_module("grid").read_log(run_folder)  # from train.log.gz
     assert list(run_folder.glob("ppg/CartPole-v1_*/evaluations.npz"))
     assert list(run_folder.glob("ppg/CartPole-v1_*/0.monitor.csv"))
 
@@ -92,7 +93,7 @@ def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
     log = tmp_path / "train.log"
     log.write_text("Loading hyperparameters\n" + text)
 
-    trace = kl_trace.kl_trace(log)
+    trace = kl_trace.kl_trace(log.read_text())
     assert trace["timesteps"].tolist() == [s for s, _, _ in logged]
     assert trace["kl"].tolist() == [k for _, k, _ in logged]
     assert trace["kl_coef"].tolist() == [b for _, _, b in logged]
