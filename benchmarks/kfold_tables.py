@@ -189,6 +189,35 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
     return [*lines, "", *notes, "", *images, ""]
 
 
+KEPT_NOTE = "*Kept from an earlier report: none of this table's runs are on disk now.*"
+
+
+def has_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> bool:
+    """Whether any run of this table (any K, task or seed) is on disk."""
+    return any(label in by_env.get(env, {}) for env in TASKS.values() for label in table.labels.values())
+
+
+def previous_sections(report: Path) -> dict[str, list[str]]:
+    """The ``## `` sections of an earlier report, by heading line (empty when there is none)."""
+    sections: dict[str, list[str]] = {}
+    current: list[str] | None = None
+    for line in report.read_text().splitlines() if report.is_file() else []:
+        if line.startswith("## "):
+            current = sections.setdefault(line, [])
+        if current is not None:
+            current.append(line)
+    return sections
+
+
+def kept_section(section: list[str]) -> list[str]:
+    """An earlier report's section for a table whose runs are not on disk (e.g. measured on another machine before
+    run logs were committed): kept as it was, marked once, rather than replaced by an empty table."""
+    body = [line for line in section[1:] if line != KEPT_NOTE]
+    while body and not body[0]:
+        body.pop(0)
+    return [section[0], "", KEPT_NOTE, "", *body]
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--logs", type=Path, default=Path(__file__).resolve().parent / "logs")
@@ -225,10 +254,15 @@ def main(argv: list[str] | None = None) -> int:
         " depend on what else shared the cores; wall-clock seconds for runs recorded before the runner measured CPU).",
         "",
     ]
+    report = args.out / f"{args.name}.md"
+    earlier = previous_sections(report)
     for table in TABLES:
-        lines += render_table(table, by_env, folder, args.out)
+        if not has_runs(table, by_env) and "(n=" in "".join(earlier.get(f"## {table.title}", [])):
+            lines += kept_section(earlier[f"## {table.title}"])
+        else:
+            lines += render_table(table, by_env, folder, args.out)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{args.name}.md").write_text("\n".join(lines))
+    report.write_text("\n".join(lines))
     print(f"wrote {args.out / f'{args.name}.md'} ({n_done} complete runs)")
     return 0
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -180,6 +181,20 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "Hopper: K = 2 above K = 1 (190 vs 100; n = 2/2)" in section
     assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
+
+    # tables whose runs are all gone from disk keep their earlier filled section (marked once); the others are rebuilt
+    for folder in (logs / "kfold").glob("trpo_*"):
+        shutil.rmtree(folder)
+    finished_run("npg_k1", "Hopper-v5", 0, 7.0, {"wall_seconds": 10.0})
+    for _ in range(2):  # twice: the mark is not repeated
+        assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
+    rebuilt = (out / "kfold.md").read_text()
+    kept = rebuilt.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
+    assert kept.count(kfold_tables.KEPT_NOTE) == 1 and kept.replace(kfold_tables.KEPT_NOTE + "\n\n", "") == section
+    npg = rebuilt.split("## Method 2 with TNPG")[1].split("\n## ")[0]
+    assert "| Hopper | 7.0 ± 0.0 (n=1) | — | — |" in npg and kfold_tables.KEPT_NOTE not in npg
+    ppo = rebuilt.split("## Method 2 with KFoldPPO")[1]  # never had runs: an empty table, not a kept one
+    assert "| Hopper | — | — | — |" in ppo and kfold_tables.KEPT_NOTE not in ppo
 
 
 @pytest.mark.parametrize(
