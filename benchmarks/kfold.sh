@@ -9,35 +9,22 @@
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
 cd "$(dirname "$0")/.."
+source benchmarks/kfold_grid.sh
 JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-"0 1 2"}
 TABLES=${TABLES:-"trpo_m2 npg_m2 trpo_m1 ppo"}
 ENVS="Walker2d-v5 Hopper-v5 HalfCheetah-v5"
 COMMON="--envs $ENVS --seeds $SEEDS --n-timesteps 1000000 --eval-freq 50000 --eval-episodes 5 --jobs $JOBS --threads 1 --status-every 900"
 
-grid() {  # [EXTRA="KEY:VALUE ..."] grid <zoo algo> <hyperparameter file> <label prefix> <label suffix...>
-  local algo=$1 conf=$2 prefix=$3 labels=() variants=() params=()
-  shift 3
-  for suffix in "$@"; do
-    local label="${prefix}_${suffix}" k=${suffix##*k} method=gradient
-    [[ $suffix == m1_* ]] && method=parameters
-    labels+=("$label")
-    variants+=("$label=$algo:$conf")
-    params+=("$label=n_folds:$k fold_aggregation:'$method'${EXTRA:+ $EXTRA}")
-  done
-  python benchmarks/run.py --name kfold --algos "${labels[@]}" --variant "${variants[@]}" --params "${params[@]}" \
-    $COMMON || status=1
-}
-
 status=0
 for table in $TABLES; do
   case $table in
-    trpo_m2) grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4 ;;
-    npg_m2) grid npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 ;;
-    trpo_m1) grid trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4 ;;
+    trpo_m2) kfold_grid kfold trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4 -- $COMMON ;;
+    npg_m2) kfold_grid kfold npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 -- $COMMON ;;
+    trpo_m1) kfold_grid kfold trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4 -- $COMMON ;;
     # PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
     # trajectories. 8 envs (the same gradient steps per env step) give >= 8 pieces per rollout, for every K alike.
-    ppo) EXTRA="n_envs:8" grid ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 ;;
+    ppo) EXTRA="n_envs:8" kfold_grid kfold ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
     *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo)" >&2; exit 2 ;;
   esac
 done

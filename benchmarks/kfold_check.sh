@@ -1,17 +1,21 @@
 #!/bin/bash
-# Issue 5: do the bundled K-fold entries (hyperparams/{ppo,trpo,npg}_kfold.yml, K = 2) learn as well as the same entry
-# with K = 1 (the base algorithm)? CartPole-v1, Pendulum-v1 and LunarLander-v3 at each entry's own budget, 2 seeds.
+# Issue 5: do the bundled K-fold entries (hyperparams/{ppo,trpo,npg}_kfold.yml) learn as well with K > 1 (Method 2)
+# as the same entry with K = 1 (the base algorithm)? Each entry at its own budget (or BUDGET steps), 2 seeds.
+#   ALGOS (default "ppo trpo npg"), ENVS (default "CartPole-v1 Pendulum-v1 LunarLander-v3"), KS (default "1 2"),
+#   SEEDS (default "0 1"), JOBS (default 1), BUDGET (default: each entry's n_timesteps)
+# e.g. KS="1 2 4" ALGOS="trpo npg" ENVS="Hopper-v5 Walker2d-v5 HalfCheetah-v5" JOBS=2 benchmarks/kfold_check.sh
 # Then: python benchmarks/report.py --name kfold_check --threshold CartPole-v1=475 Pendulum-v1=-200 LunarLander-v3=200
 set -e
 cd "$(dirname "$0")/.."
-variants=() params=() labels=()
-for algo in ppo trpo npg; do
-  for k in 1 2; do
-    labels+=("${algo}_k$k")
-    variants+=("${algo}_k$k=${algo}_kfold:hyperparams/${algo}_kfold.yml")
-  done
-  params+=("${algo}_k1=n_folds:1")
+source benchmarks/kfold_grid.sh
+suffixes=()
+for k in ${KS:-1 2}; do
+  if [[ $k == 1 ]]; then suffixes+=(k1); else suffixes+=("m2_k$k"); fi
 done
-python benchmarks/run.py --name kfold_check --algos "${labels[@]}" --envs CartPole-v1 Pendulum-v1 LunarLander-v3 \
-  --seeds ${SEEDS:-0 1} --variant "${variants[@]}" --params "${params[@]}" --eval-freq 20000 --eval-episodes 5 \
-  --jobs ${JOBS:-1} --threads 1 --status-every 900
+status=0
+for algo in ${ALGOS:-ppo trpo npg}; do
+  kfold_grid kfold_check "${algo}_kfold" "hyperparams/${algo}_kfold.yml" "$algo" "${suffixes[@]}" -- \
+    --envs ${ENVS:-CartPole-v1 Pendulum-v1 LunarLander-v3} --seeds ${SEEDS:-0 1} ${BUDGET:+--n-timesteps $BUDGET} \
+    --eval-freq 20000 --eval-episodes 5 --jobs ${JOBS:-1} --threads 1 --status-every 900
+done
+exit $status
