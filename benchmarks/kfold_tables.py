@@ -14,6 +14,7 @@ Written: ``<out>/kfold.md`` and ``<out>/kfold_<table>_<env>.png``.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from dataclasses import dataclass
 from datetime import datetime
@@ -189,12 +190,18 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
     return [*lines, "", *notes, "", *images, ""]
 
 
-KEPT_NOTE = "*Kept from an earlier report: none of this table's runs are on disk now.*"
+KEPT_NOTE = "*Kept from an earlier report: fewer of this table's runs are on disk now than it shows.*"
 
 
-def has_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> bool:
-    """Whether any run of this table (any K, task or seed) is on disk."""
-    return any(label in by_env.get(env, {}) for env in TASKS.values() for label in table.labels.values())
+def finished_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> int:
+    """Finished runs of this table on disk (every K, task and seed): the seeds its cells would count."""
+    summaries = [by_env.get(env, {}).get(label) for env in TASKS.values() for label in table.labels.values()]
+    return sum(len(summary.finals()) for summary in summaries if summary)
+
+
+def shown_runs(section: list[str]) -> int:
+    """The runs an earlier report's section counts in its cells (``(n=3)``)."""
+    return sum(int(n) for n in re.findall(r"\(n=(\d+)\)", "\n".join(section)))
 
 
 def previous_sections(report: Path) -> dict[str, list[str]]:
@@ -210,8 +217,9 @@ def previous_sections(report: Path) -> dict[str, list[str]]:
 
 
 def kept_section(section: list[str]) -> list[str]:
-    """An earlier report's section for a table whose runs are not on disk (e.g. measured on another machine before
-    run logs were committed): kept as it was, marked once, rather than replaced by an empty table."""
+    """An earlier report's section for a table with fewer finished runs on disk than it shows (e.g. runs measured on
+    another machine before run logs were committed): kept as it was, marked once, rather than replaced by a table
+    built from fewer runs."""
     body = [line for line in section[1:] if line != KEPT_NOTE]
     while body and not body[0]:
         body.pop(0)
@@ -257,8 +265,9 @@ def main(argv: list[str] | None = None) -> int:
     report = args.out / f"{args.name}.md"
     earlier = previous_sections(report)
     for table in TABLES:
-        if not has_runs(table, by_env) and "(n=" in "".join(earlier.get(f"## {table.title}", [])):
-            lines += kept_section(earlier[f"## {table.title}"])
+        section = earlier.get(f"## {table.title}", [])
+        if finished_runs(table, by_env) < shown_runs(section):
+            lines += kept_section(section)
         else:
             lines += render_table(table, by_env, folder, args.out)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -182,8 +182,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
 
-    # tables whose runs are all gone from disk keep their earlier filled section (marked once); the others are rebuilt
-    for folder in (logs / "kfold").glob("trpo_*"):
+    # a table with fewer finished runs on disk than its earlier section shows keeps that section (marked once);
+    # the others are rebuilt
+    for folder in (logs / "kfold").glob("trpo_m2_k2_*"):
         shutil.rmtree(folder)
     finished_run("npg_k1", "Hopper-v5", 0, 7.0, {"wall_seconds": 10.0})
     for _ in range(2):  # twice: the mark is not repeated
@@ -191,6 +192,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     rebuilt = (out / "kfold.md").read_text()
     kept = rebuilt.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
     assert kept.count(kfold_tables.KEPT_NOTE) == 1 and kept.replace(kfold_tables.KEPT_NOTE + "\n\n", "") == section
+    method1 = rebuilt.split("## Method 1 (parameter averaging) with TRPO")[1].split("\n## ")[0]
+    assert "| Hopper | 200.0 ± 100.0 (n=2) | — | — |" in method1 and kfold_tables.KEPT_NOTE not in method1
     npg = rebuilt.split("## Method 2 with TNPG")[1].split("\n## ")[0]
     assert "| Hopper | 7.0 ± 0.0 (n=1) | — | — |" in npg and kfold_tables.KEPT_NOTE not in npg
     ppo = rebuilt.split("## Method 2 with KFoldPPO")[1]  # never had runs: an empty table, not a kept one
