@@ -161,6 +161,7 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
         header += [f"K = {k} (seed)" for k in KS]
     lines = [f"## {table.title}", "", "| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
     lower: dict[str, dict[int, float | None]] = {}
+    late_lower: dict[str, dict[int, float | None]] = {}  # the same on each run's mean of its last 3 evaluations
     seeds: dict[str, dict[int, int]] = {}
     fold_runs: dict[int, list[RunResult]] = {k: [] for k in KS if k > 1}
     images = []
@@ -168,6 +169,7 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
         summaries = {k: by_env.get(env, {}).get(label) for k, label in table.labels.items()}
         finals = {k: s.finals() if s else np.array([]) for k, s in summaries.items()}
         lower[task] = {k: lower_bound(finals[k]) for k in KS}
+        late_lower[task] = {k: lower_bound(s.last3() if s else np.array([])) for k, s in summaries.items()}
         seeds[task] = {k: len(finals[k]) for k in KS}
         for k, runs in fold_runs.items():
             summary = summaries[k]
@@ -184,7 +186,8 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
             images.append(f"![{env}, {table.key}]({png.name})")
     rates = {k: fallback_rate(runs, logs) for k, runs in fold_runs.items()}
     fallback = ", ".join(f"K = {k}: {rate:.0%}" for k, rate in rates.items() if rate is not None)
-    notes = [verdict(lower, seeds)]
+    # a single 5-episode evaluation is noisy: the same criterion on the last 3 evaluations shows whether it holds
+    notes = [verdict(lower, seeds), "On each run's mean of its last 3 evaluations: " + verdict(late_lower, seeds)]
     if fallback:
         notes.append(f"Updates whose rollout held fewer trajectories than folds (contiguous pieces used): {fallback}.")
     return [*lines, "", *notes, "", *images, ""]

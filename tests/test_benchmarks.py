@@ -179,6 +179,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert rows["Cheetah"][1:4] == ["—", "—", "—"]  # no runs yet: empty cells, not zeros
     assert "Provisional (fewer than 3 seeds in some cells): mean − std higher with K > 1 than with K = 1 on 1 of 1" in section
     assert "Hopper: K = 2 above K = 1 (190 vs 100; n = 2/2)" in section
+    # the last 3 evaluations of (0, final) average to final / 2: K = 1 (50, 150), K = 2 (95, 105), K = 4 (200, 0)
+    assert "last 3 evaluations: Provisional" in section and "Hopper: K = 2 above K = 1 (95 vs 50; n = 2/2)" in section
     assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
 
