@@ -84,17 +84,14 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert png.is_file() and png.read_bytes().startswith(b"\x89PNG")
 
 
-def test_kl_trace_reads_what_sb3_prints(tmp_path: Path) -> None:
+def test_kl_trace_reads_what_sb3_prints() -> None:
     """benchmarks/kl_trace.py parses SB3's stdout tables back into the values that were logged."""
     kl_trace = benchmark_module("kl_trace")
 
     logged = [(2048, 0.0123, 1.0), (4096, 0.004, 2.0), (6144, 0.05, 1.0)]
     keys = ("time/total_timesteps", "train/kl", "train/kl_coef")
     text = sb3_stdout([{"rollout/ep_rew_mean": -3.5, **dict(zip(keys, row)), "train/kl_target": 0.01} for row in logged])
-    log = tmp_path / "train.log"
-    log.write_text("Loading hyperparameters\n" + text)
-
-    trace = kl_trace.kl_trace(log.read_text())
+    trace = kl_trace.kl_trace("Loading hyperparameters\n" + text)
     assert trace["timesteps"].tolist() == [s for s, _, _ in logged]
     assert trace["kl"].tolist() == [k for _, k, _ in logged]
     assert trace["kl_coef"].tolist() == [b for _, _, b in logged]
