@@ -165,6 +165,23 @@ def test_method1_is_mean_of_independent_fold_updates():
         th.testing.assert_close(value, th.stack([r[key] for r in results]).mean(0), msg=key)
     assert model._n_updates == worker._n_updates == start._n_updates + 1  # K fold updates count as one
 
+    # the logged step lengths: KL(start ‖ policy) over the whole rollout, from the Categorical logits directly
+    obs = th.as_tensor(start._flat_observations())
+
+    def kl_from_start(state_dict):
+        policy = copy.deepcopy(start.policy)
+        policy.load_state_dict(state_dict)
+        with th.no_grad():
+            p = th.log_softmax(start.policy.get_distribution(obs).distribution.logits, -1)
+            q = th.log_softmax(policy.get_distribution(obs).distribution.logits, -1)
+        return float((p.exp() * (p - q)).sum(-1).mean())
+
+    logged = model.logger.name_to_value
+    assert logged["train/fold_step_kl"] == pytest.approx(np.mean([kl_from_start(r) for r in results]), rel=1e-4)
+    assert logged["train/averaged_step_kl"] == pytest.approx(kl_from_start(model.policy.state_dict()), rel=1e-4)
+    # small steps: logits near-linear in the parameters, and KL convex in the logits
+    assert 0 < logged["train/averaged_step_kl"] < logged["train/fold_step_kl"]
+
 
 def test_fold_buffer_holds_exactly_the_fold_samples():
     model, advantages, fold_of = prepared(KFoldPPO)

@@ -32,6 +32,8 @@ from stable_baselines3.common.distributions import (
     MultiCategoricalDistribution,
     StateDependentNoiseDistribution,
 )
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.type_aliases import PyTorchObs
 from torch.distributions import Bernoulli, Categorical, Normal
 from torch.distributions import kl_divergence as torch_kl
 
@@ -139,3 +141,38 @@ def kl_divergence(old: Distribution | DistributionSnapshot, new: Distribution | 
         total = kl if total is None else total + kl
     assert total is not None
     return total
+
+
+def _rows(obs: PyTorchObs, start: int, stop: int) -> PyTorchObs:
+    if isinstance(obs, dict):
+        return {key: value[start:stop] for key, value in obs.items()}
+    return obs[start:stop]
+
+
+def _n_rows(obs: PyTorchObs) -> int:
+    return len(next(iter(obs.values())) if isinstance(obs, dict) else obs)
+
+
+@th.no_grad()
+def policy_snapshot(policy: ActorCriticPolicy, obs: PyTorchObs, chunk: int = 4096) -> DistributionSnapshot:
+    """The policy's action distribution at every state of ``obs``, computed in chunks and frozen.
+
+    :param policy: an SB3 policy with ``get_distribution``
+    :param obs: a batch of observations (tensor, or dict of tensors with the same batch size)
+    :param chunk: states per forward pass (bounds memory on large rollouts)
+    """
+    n = _n_rows(obs)
+    return DistributionSnapshot.cat(
+        [DistributionSnapshot.of(policy.get_distribution(_rows(obs, i, i + chunk))) for i in range(0, n, chunk)]
+    )
+
+
+@th.no_grad()
+def mean_policy_kl(policy: ActorCriticPolicy, obs: PyTorchObs, old: DistributionSnapshot, chunk: int = 4096) -> float:
+    """Mean over the states of ``obs`` of KL(old ‖ policy), ``old`` a :func:`policy_snapshot` of the same states."""
+    n = _n_rows(obs)
+    total = 0.0
+    for i in range(0, n, chunk):
+        new = policy.get_distribution(_rows(obs, i, i + chunk))
+        total += kl_divergence(old[slice(i, i + chunk)], new).sum().item()
+    return total / n

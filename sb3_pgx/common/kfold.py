@@ -10,7 +10,9 @@ Two ways to turn the K folds into one policy update:
 * ``fold_aggregation="parameters"`` (Method 1): the base algorithm makes K separate updates from the same starting
   parameters (and the same optimiser state), each on its fold's samples and advantages; the parameters and the
   optimiser moments (Adam's first and second moments) of the K results are then averaged. The base algorithm's
-  ``train/`` statistics (losses, KL, ...) logged for the iteration are those of the last fold's update.
+  ``train/`` statistics (losses, KL, ...) logged for the iteration are those of the last fold's update;
+  ``train/fold_step_kl`` (the mean over folds of KL(start ‖ fold-k policy)) and ``train/averaged_step_kl``
+  (KL(start ‖ averaged policy)), both over the whole rollout, show how much averaging shortens the step.
 
 The policy's own value head is kept and trained by the base algorithm as usual (on the rollout's TD(λ) returns).
 It bootstraps the return targets of the fold critics where a rollout cuts a trajectory, and it is what
@@ -37,6 +39,7 @@ from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.checks import check_int, check_positive
+from sb3_pgx.common.distributions import mean_policy_kl, policy_snapshot
 
 AGGREGATIONS = ("gradient", "parameters")
 
@@ -363,8 +366,12 @@ class KFoldMixin(ClassNamedLearn):
         normalised = self._normalised(advantages).astype(np.float32)
         start_params = copy.deepcopy(self.policy.state_dict())
         start_optimizer = copy.deepcopy(self.policy.optimizer.state_dict())
+        # step lengths on the whole rollout: each fold's step and the averaged one (averaging shortens the step
+        # when the fold steps point in different directions)
+        obs = obs_as_tensor(self._flat_observations(), self.device)
+        start_policy = policy_snapshot(self.policy, obs)
         n_updates = self._n_updates
-        fold_params, fold_optimizers = [], []
+        fold_params, fold_optimizers, fold_kls = [], [], []
         for k in range(self.n_folds):
             self.policy.load_state_dict(start_params)
             self.policy.optimizer.load_state_dict(start_optimizer)
@@ -373,9 +380,12 @@ class KFoldMixin(ClassNamedLearn):
             self._base_train_without_normalisation()
             fold_params.append(copy.deepcopy(self.policy.state_dict()))
             fold_optimizers.append(copy.deepcopy(self.policy.optimizer.state_dict()))
+            fold_kls.append(mean_policy_kl(self.policy, obs, start_policy))
         self.rollout_buffer = full_buffer
         self.policy.load_state_dict(_average_state_dicts(fold_params))
         self.policy.optimizer.load_state_dict(_average_optimizer_states(fold_optimizers))
+        self.logger.record("train/fold_step_kl", float(np.mean(fold_kls)))
+        self.logger.record("train/averaged_step_kl", mean_policy_kl(self.policy, obs, start_policy))
 
     def _base_train_without_normalisation(self) -> None:
         # the advantages are already normalised over the whole rollout (and weighted)

@@ -17,8 +17,8 @@ from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.checks import check_int, check_positive
-from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
-from sb3_pgx.common.utils import actor_critic_forward, index_samples, minibatches, normalized, policy_actions, record_mean
+from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence, mean_policy_kl, policy_snapshot
+from sb3_pgx.common.utils import actor_critic_forward, minibatches, normalized, policy_actions, record_mean
 
 
 def adapt_kl_coef(
@@ -211,25 +211,6 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
         surrogate_mean = surrogate.mean()
         return PolicyLoss(-surrogate_mean + self.beta * kl, surrogate_mean, kl, clip_fraction)
 
-    @th.no_grad()
-    def _snapshot(self, samples: RolloutBufferSamples, chunk: int = 4096) -> DistributionSnapshot:
-        n = len(samples.actions)
-        parts = []
-        for start in range(0, n, chunk):
-            index = th.arange(start, min(start + chunk, n))
-            parts.append(DistributionSnapshot.of(self.policy.get_distribution(index_samples(samples, index).observations)))
-        return DistributionSnapshot.cat(parts)
-
-    @th.no_grad()
-    def _mean_kl(self, samples: RolloutBufferSamples, old: DistributionSnapshot, chunk: int = 4096) -> float:
-        n = len(samples.actions)
-        total = 0.0
-        for start in range(0, n, chunk):
-            index = th.arange(start, min(start + chunk, n))
-            new = self.policy.get_distribution(index_samples(samples, index).observations)
-            total += kl_divergence(old[index], new).sum().item()
-        return total / n
-
     def train(self) -> None:
         """n_epochs of the penalised loss on the rollout, then one β update from the rollout's mean KL."""
         self.policy.set_training_mode(True)
@@ -238,7 +219,7 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
         clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
 
         rollout = next(self.rollout_buffer.get(batch_size=None))
-        old = self._snapshot(rollout)  # π_old: the policy that collected the rollout
+        old = policy_snapshot(self.policy, rollout.observations)  # π_old: the policy that collected the rollout
         surrogates, kls, value_losses, entropy_losses, clip_fractions, approx_kls = [], [], [], [], [], []
         beta_used = self.beta
         continue_training = True
@@ -278,7 +259,7 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
                 break
 
         # adapt β once per rollout, from the KL of the whole update
-        kl = self._mean_kl(rollout, old)
+        kl = mean_policy_kl(self.policy, rollout.observations, old)
         self.beta = adapt_kl_coef(self.beta, kl, self.kl_target, self.kl_tolerance, self.kl_adapt_rate, self.kl_coef_bounds)
 
         self.logger.record("train/kl", kl)
