@@ -2,7 +2,8 @@
 # Issue 5: do the bundled K-fold entries (hyperparams/{ppo,trpo,npg}_kfold.yml) learn as well with K > 1 (Method 2)
 # as the same entry with K = 1 (the base algorithm)? Each entry at its own budget (or BUDGET steps), 2 seeds.
 #   ALGOS (default "ppo trpo npg"), ENVS (default "CartPole-v1 Pendulum-v1 LunarLander-v3"), KS (default "1 2"),
-#   SEEDS (default "0 1"), JOBS (default 1), BUDGET (default: each entry's n_timesteps)
+#   SEEDS (default "0 1"), JOBS (default 1), BUDGET (default: each entry's n_timesteps),
+#   VARIANTS (default: k1 and m2_k<K> for each K of KS; m1_k<K> adds Method 1, e.g. VARIANTS="k1 m2_k2 m2_k4 m1_k2")
 # e.g. KS="1 2 4" ALGOS="trpo npg" ENVS="Hopper-v5 Walker2d-v5 HalfCheetah-v5" JOBS=2 benchmarks/kfold_check.sh
 # Then: python benchmarks/report.py --name kfold_check --threshold CartPole-v1=475 Pendulum-v1=-200 LunarLander-v3=200
 set -e
@@ -12,6 +13,7 @@ suffixes=()
 for k in ${KS:-1 2}; do
   if [[ $k == 1 ]]; then suffixes+=(k1); else suffixes+=("m2_k$k"); fi
 done
+[[ -n ${VARIANTS:-} ]] && read -r -a suffixes <<< "$VARIANTS"
 status=0
 for algo in ${ALGOS:-ppo trpo npg}; do
   kfold_grid kfold_check "${algo}_kfold" "hyperparams/${algo}_kfold.yml" "$algo" "${suffixes[@]}" -- \
