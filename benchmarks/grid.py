@@ -19,8 +19,10 @@ from __future__ import annotations
 import gzip
 import json
 import os
+import platform
 import zipfile
 from dataclasses import asdict, dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -179,3 +181,29 @@ def trained_timesteps(exp_dir: Path | None) -> int | None:
         except (OSError, KeyError, ValueError, zipfile.BadZipFile):
             continue
     return None
+
+
+SOFTWARE = ("sb3-pgx", "stable-baselines3", "sb3-contrib", "rl-zoo3", "torch", "numpy", "gymnasium", "mujoco", "box2d")
+
+
+def software_versions() -> dict[str, str]:
+    """Versions of the packages a run's numbers depend on, and the CPU model: the same seed gives the same run only
+    with the same software and, for MuJoCo's floating point, the same kind of CPU."""
+    versions = {}
+    for package in SOFTWARE:
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    versions["python"] = platform.python_version()
+    versions["cpu"] = cpu_model()
+    return versions
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as cpuinfo:
+            names = [line.split(":", 1)[1].strip() for line in cpuinfo if line.startswith("model name")]
+    except OSError:
+        names = []
+    return names[0] if names else platform.processor() or "unknown"

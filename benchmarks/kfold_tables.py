@@ -21,6 +21,7 @@ from datetime import datetime
 from pathlib import Path
 
 import grid
+import gymnasium as gym
 import numpy as np
 from kl_trace import parse_sb3_tables
 from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
@@ -127,6 +128,34 @@ def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
         tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
         values += [t["train/fold_fallback"] for t in tables if "train/fold_fallback" in t]
     return float(np.mean(values)) if values else None
+
+
+def joint_step_kl(runs: list[RunResult], logs: Path, action_dims: int) -> float | None:
+    """Mean joint KL of the accepted TRPO steps of these runs: sb3-contrib logs the KL averaged over the action
+    dimensions as well as the states (train/kl_divergence_loss), the joint KL (rllab's measure) is that times the
+    number of action dimensions."""
+    values = []
+    for run in runs:
+        tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
+        values += [t["train/kl_divergence_loss"] for t in tables if "train/kl_divergence_loss" in t]
+    return float(np.mean(values)) * action_dims if values else None
+
+
+def step_size_note(by_env: dict[str, dict[str, AlgoSummary | None]], logs: Path) -> str:
+    """How large the TRPO K = 1 runs' steps were in the joint KL that bounds rllab's (and our TNPG's) steps."""
+    measured = []
+    for task, env in TASKS.items():
+        summary = by_env.get(env, {}).get("trpo_k1")
+        if summary is None:
+            continue
+        kl = joint_step_kl(summary.runs, logs, int(np.prod(gym.make(env).action_space.shape)))
+        if kl is not None:
+            measured.append(f"{kl:.3f} on {task}")
+    found = "; measured in the TRPO K = 1 runs, mean joint KL per step: " + ", ".join(measured) if measured else ""
+    return (
+        "- Step size: TRPO's target_kl 0.01 is sb3-contrib's, a KL averaged over the action dimensions as well as the"
+        " states, so it bounds the joint KL (rllab's measure, and our TNPG's) at act_dim x 0.01" + found + "."
+    )
 
 
 def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int, int]]) -> str:
@@ -259,6 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         " during the last rollout, i.e. after 19 updates; TNPG (5,000 per iteration) makes 200.",
         "- Sampling: TRPO and TNPG collect each iteration's batch from 8 envs (8 x 6,250 and 8 x 625 steps;"
         " `benchmarks/conf/kfold/`), KFoldPPO from 8 envs x its entry's n_steps.",
+        step_size_note(by_env, folder),
         "- Seed's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
         " episode lengths differ), at a budget the seed does not state: compare the K trends, not the values.",
         "- CPU time: user + system seconds of a K = 2 or K = 4 run over a K = 1 run (measured by the runner, so it does not"

@@ -225,6 +225,7 @@ def run_record(spec: RunSpec, command: list[str], started_at: str, args: argpars
         "command": shlex.join(command),
         "argv": command,
         "started_at": started_at,
+        "software": grid.software_versions(),
     }
 
 
@@ -431,6 +432,7 @@ def record_invocation(argv: list[str], specs: list[RunSpec], args: argparse.Name
             "cwd": os.getcwd(),
             "python": sys.executable,
             "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} CPUs",
+            "software": grid.software_versions(),
             "date": now_iso(),
             "runs": [spec.to_dict() for spec in specs],
             "n_timesteps": args.n_timesteps,

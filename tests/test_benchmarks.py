@@ -63,6 +63,9 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
     assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"]  # the child's own CPU time (1 torch thread)
     assert "--eval-freq 500" in done["command"] and not (run_folder / "train.log").exists()
+    import torch
+
+    assert done["software"]["torch"] == torch.__version__ and done["software"]["sb3-pgx"] != "not installed"
     assert "Loading hyperparameters from" in benchmark_module("grid").read_log(run_folder)  # from train.log.gz
     assert list(run_folder.glob("ppg/CartPole-v1_*/evaluations.npz"))
     assert list(run_folder.glob("ppg/CartPole-v1_*/0.monitor.csv"))
@@ -137,7 +140,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     kfold_tables = benchmark_module("kfold_tables")
     logs, out = tmp_path / "logs", tmp_path / "results"
 
-    def finished_run(label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = ()) -> None:
+    def finished_run(
+        label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = (), kls: tuple = ()
+    ) -> None:
         spec = grid.RunSpec(label, env, seed)
         folder = grid.run_dir(logs, "kfold", spec)
         exp_dir = folder / "trpo_kfold" / f"{env}_1"
@@ -146,7 +151,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
         np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
         grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
         grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), **record})  # ... and at the end
-        (folder / grid.LOG_FILE).write_text(sb3_stdout([{"train/fold_fallback": float(f)} for f in fallbacks]))
+        logged = [{"train/fold_fallback": float(f)} for f in fallbacks] + [{"train/kl_divergence_loss": kl} for kl in kls]
+        (folder / grid.LOG_FILE).write_text(sb3_stdout(logged))
 
     finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
     cpu = {"trpo_k1": 50.0, "trpo_m2_k2": 100.0, "trpo_m2_k4": 200.0}
@@ -155,7 +161,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
         for seed, final in enumerate(returns):
             # wall-clock times that would give other ratios: the CPU times must be the ones used
             record = {"cpu_seconds": cpu[label], "wall_seconds": 1000.0 - cpu[label]}
-            finished_run(label, "Hopper-v5", seed, final, record, fallbacks[label])
+            kls = (0.004, 0.006) if label == "trpo_k1" else (0.5,)  # only K = 1's are reported
+            finished_run(label, "Hopper-v5", seed, final, record, fallbacks[label], kls)
     finished_run("trpo_k1", "Walker2d-v5", 0, 50.0, {"wall_seconds": 10.0})  # one seed: no spread yet
     finished_run("trpo_m2_k2", "Walker2d-v5", 0, 20.0, {"wall_seconds": 30.0})
 
@@ -180,6 +187,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "last 3 evaluations: Provisional" in section and "Hopper: K = 2 above K = 1 (95 vs 50; n = 2/2)" in section
     assert "K = 2: 25%, K = 4: 100%" in section  # fallback share of the logged updates
     assert (out / "kfold_trpo_m2_Hopper-v5.png").read_bytes().startswith(b"\x89PNG")
+    # sb3-contrib's per-dimension KL times Hopper's 3 action dimensions: mean(0.004, 0.006) x 3
+    assert "mean joint KL per step: 0.015 on Hopper." in markdown
 
     # a table with fewer finished runs on disk than its earlier section shows keeps that section (marked once);
     # the others are rebuilt

@@ -9,8 +9,12 @@
 #   the fold critics share; rllab's regressor defaulted to ReLU), lr 1e-3, 10 epochs of minibatches of 500. The same
 #   critic serves as the fold critics (K > 1) and as the policy's own value head, which is the K = 1 baseline ("fit
 #   after use", rllab's order) and bootstraps the return targets at the rollout cut.
-# * gae_lambda 1 (the paper's Monte-Carlo return minus baseline), gamma 0.99 and KL step 0.01 (rllab's defaults);
+# * gae_lambda 1 (the paper's Monte-Carlo return minus baseline), gamma 0.99 and target_kl 0.01 (rllab's step size);
 #   sb3-contrib TRPO's defaults otherwise (cg_damping 0.1, 15 CG steps; rllab used other values).
+# * Deviation in the step size: sb3-contrib TRPO averages the KL over the action dimensions as well as the states,
+#   where rllab sums over dimensions, so target_kl 0.01 bounds the joint KL at act_dim x 0.01 (0.03 on Hopper, 0.06
+#   on Walker2d and HalfCheetah). Measured in the K = 1 runs (train/kl_divergence_loss x act_dim, 19 updates x 3
+#   seeds): mean joint KL per step 0.022 on Hopper, 0.037 on Walker2d, 0.035 on HalfCheetah, 2.2-3.7x rllab's 0.01.
 # * Deviation: VecNormalize normalises observations (for the policy and the critics) and scales rewards, which the
 #   seed's rllab setup did not do; with raw MuJoCo observations and returns of several hundred, small Adam critics
 #   fit poorly. Evaluation returns are the raw, unnormalised ones.
