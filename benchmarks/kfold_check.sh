@@ -6,6 +6,7 @@
 #   VARIANTS (default: k1 and m2_k<K> for each K of KS; m1_k<K> adds Method 1, e.g. VARIANTS="k1 m2_k2 m2_k4 m1_k2")
 # e.g. KS="1 2 4" ALGOS="trpo npg" ENVS="Hopper-v5 Walker2d-v5 HalfCheetah-v5" JOBS=2 benchmarks/kfold_check.sh
 # Then: python benchmarks/report.py --name kfold_check --threshold CartPole-v1=475 Pendulum-v1=-200 LunarLander-v3=200
+#       python benchmarks/kfold_pick.py   (K and method per entry: results/kfold_tuning.md)
 set -e
 cd "$(dirname "$0")/.."
 source benchmarks/kfold_grid.sh

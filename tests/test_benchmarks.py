@@ -50,6 +50,25 @@ def benchmark_module(name: str) -> ModuleType:
         sys.path.remove(str(BENCHMARKS))
 
 
+def write_finished_run(
+    folder: Path, label: str, env: str, seed: int, returns: tuple, record: dict | None = None, log: str = ""
+) -> None:
+    """A run folder as benchmarks/run.py leaves a finished run: run.json, done.json, train.log, evaluations.npz
+    (one evaluation every 50k steps with these mean returns)."""
+    import numpy as np
+
+    grid = benchmark_module("grid")
+    spec = grid.RunSpec(label, env, seed)
+    run_folder = folder / spec.run_id
+    exp_dir = run_folder / "algo" / f"{env}_1"
+    exp_dir.mkdir(parents=True)
+    results = np.array([[value, value] for value in returns])
+    np.savez(exp_dir / "evaluations.npz", timesteps=50_000 * np.arange(1, len(returns) + 1), results=results)
+    grid.write_json(run_folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
+    grid.write_json(run_folder / grid.DONE_FILE, {**spec.to_dict(), **(record or {})})  # ... and at the end
+    (run_folder / grid.LOG_FILE).write_text(log)
+
+
 def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     logs, out = tmp_path / "logs", tmp_path / "results"
     grid_args = ["--name", "tiny", "--algos", "ppg", "--envs", "CartPole-v1", "--seeds", "0", "--logs", str(logs)]
@@ -134,25 +153,14 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
 
 def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     """benchmarks/kfold_tables.py: per-K mean ± std of final returns, mean − std in bold, CPU-time ratios, verdict."""
-    import numpy as np
-
-    grid = benchmark_module("grid")
     kfold_tables = benchmark_module("kfold_tables")
     logs, out = tmp_path / "logs", tmp_path / "results"
 
     def finished_run(
         label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = (), kls: tuple = ()
     ) -> None:
-        spec = grid.RunSpec(label, env, seed)
-        folder = grid.run_dir(logs, "kfold", spec)
-        exp_dir = folder / "trpo_kfold" / f"{env}_1"
-        exp_dir.mkdir(parents=True)
-        results = np.array([[0.0, 0.0], [final, final]])
-        np.savez(exp_dir / "evaluations.npz", timesteps=np.array([50_000, 100_000]), results=results)
-        grid.write_json(folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
-        grid.write_json(folder / grid.DONE_FILE, {**spec.to_dict(), **record})  # ... and at the end
         logged = [{"train/fold_fallback": float(f)} for f in fallbacks] + [{"train/kl_divergence_loss": kl} for kl in kls]
-        (folder / grid.LOG_FILE).write_text(sb3_stdout(logged))
+        write_finished_run(logs / "kfold", label, env, seed, (0.0, final), record, sb3_stdout(logged))
 
     finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
     cpu = {"trpo_k1": 50.0, "trpo_m2_k2": 100.0, "trpo_m2_k4": 200.0}
@@ -228,3 +236,23 @@ def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str,
             for critic in model.fold_critics:
                 hidden = [m.out_features for m in critic.modules() if isinstance(m, nn.Linear)][:-1]
                 assert hidden == [32, 32]
+
+
+def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
+    """benchmarks/kfold_pick.py: the K > 1 variant with the best mean − std of the last-3-evaluation means."""
+    folder = tmp_path / "logs" / "kfold_check"
+    # last 3 evaluations' means per seed: k1 (90, 110) -> 100 ± 10; m2_k2 (150, 50) -> 100 ± 50;
+    # m1_k2 (80, 100) -> 90 ± 10; m2_k4 one seed (200): no spread, not picked
+    seeds = {"ppo_k1": (90, 110), "ppo_m2_k2": (150, 50), "ppo_m1_k2": (80, 100), "ppo_m2_k4": (200,)}
+    for label, means in seeds.items():
+        for seed, mean in enumerate(means):
+            write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1))
+    kfold_pick = benchmark_module("kfold_pick")
+    assert kfold_pick.main(["--logs", str(tmp_path / "logs"), "--out", str(tmp_path)]) == 0
+    markdown = (tmp_path / "kfold_tuning.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in markdown.splitlines() if line.startswith("| ppo_")}
+    assert "**picked**" in rows["ppo_m1_k2"] and "| 80.0 |" in rows["ppo_m1_k2"]  # 90 - 10 beats 100 - 50
+    assert "**picked**" not in rows["ppo_m2_k2"] + rows["ppo_m2_k4"] + rows["ppo_k1"]
+    assert "Picked ppo_m1_k2: mean − std 80.0, below K = 1's 90.0." in markdown
+    with pytest.raises(ValueError, match="not a kfold_check label"):
+        kfold_pick.describe("ppo_k2")
