@@ -1,0 +1,34 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 32
+      - 32
+  - - clip_range
+    - 0.2
+  - - ent_coef
+    - 0.0
+  - - fold_aggregation
+    - parameters
+  - - gae_lambda
+    - 0.95
+  - - gamma
+    - 0.9
+  - - learning_rate
+    - 0.001
+  - - n_baseline_epochs
+    - 10
+  - - n_envs
+    - 4
+  - - n_epochs
+    - 10
+  - - n_folds
+    - 2
+  - - n_steps
+    - 1024
+  - - n_timesteps
+    - 100000.0
+  - - policy
+    - MlpPolicy
+  - - sde_sample_freq
+    - 4
+  - - use_sde
+    - true
