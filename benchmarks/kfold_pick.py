@@ -34,13 +34,14 @@ def describe(label: str) -> tuple[str, int, str]:
 
 
 def pick(summaries: dict[str, AlgoSummary]) -> str | None:
-    """The K > 1 label with the highest mean − std of the last-3-evaluation means (None: no label has 2 seeds)."""
+    """The K > 1 label with the highest mean − std of the last-3-evaluation means, the smaller K (the cheaper) on a
+    tie; None when no K > 1 label has 2 seeds."""
     scored = {
         label: bound
         for label, summary in summaries.items()
         if describe(label)[1] > 1 and (bound := lower_bound(summary.last3())) is not None
     }
-    return max(scored, key=lambda label: scored[label]) if scored else None
+    return max(scored, key=lambda label: (scored[label], -describe(label)[1])) if scored else None
 
 
 def table(env: str, algo: str, summaries: dict[str, AlgoSummary]) -> list[str]:
@@ -61,7 +62,7 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary]) -> list[str]:
     if chosen is not None and base is not None and (base_bound := lower_bound(base.last3())) is not None:
         chosen_bound = lower_bound(summaries[chosen].last3())
         assert chosen_bound is not None  # pick() only returns labels with a bound
-        relation = "above" if chosen_bound > base_bound else "below"
+        relation = "above" if chosen_bound > base_bound else "below" if chosen_bound < base_bound else "equal to"
         lines += ["", f"Picked {chosen}: mean − std {chosen_bound:.1f}, {relation} K = 1's {base_bound:.1f}."]
     return [*lines, ""]
 

@@ -241,9 +241,10 @@ def test_kfold_seed_configurations_keep_the_seeds_settings(algo: str, conf: str,
 def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     """benchmarks/kfold_pick.py: the K > 1 variant with the best mean − std of the last-3-evaluation means."""
     folder = tmp_path / "logs" / "kfold_check"
-    # last 3 evaluations' means per seed: k1 (90, 110) -> 100 ± 10; m2_k2 (150, 50) -> 100 ± 50;
-    # m1_k2 (80, 100) -> 90 ± 10; m2_k4 one seed (200): no spread, not picked
-    seeds = {"ppo_k1": (90, 110), "ppo_m2_k2": (150, 50), "ppo_m1_k2": (80, 100), "ppo_m2_k4": (200,)}
+    # last 3 evaluations' means per seed: k1 (90, 110) -> 100 ± 10; m1_k2 (150, 50) -> 100 ± 50; m2_k2 and m1_k4
+    # (80, 100) -> 90 ± 10, a tie that the smaller K wins (m1_k4 comes first on disk); m2_k4 one seed: not picked
+    seeds = {"ppo_k1": (90, 110), "ppo_m1_k2": (150, 50), "ppo_m1_k4": (80, 100), "ppo_m2_k2": (80, 100)}
+    seeds["ppo_m2_k4"] = (200,)
     for label, means in seeds.items():
         for seed, mean in enumerate(means):
             write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1))
@@ -251,8 +252,8 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     assert kfold_pick.main(["--logs", str(tmp_path / "logs"), "--out", str(tmp_path)]) == 0
     markdown = (tmp_path / "kfold_tuning.md").read_text()
     rows = {line.split("|")[1].strip(): line for line in markdown.splitlines() if line.startswith("| ppo_")}
-    assert "**picked**" in rows["ppo_m1_k2"] and "| 80.0 |" in rows["ppo_m1_k2"]  # 90 - 10 beats 100 - 50
-    assert "**picked**" not in rows["ppo_m2_k2"] + rows["ppo_m2_k4"] + rows["ppo_k1"]
-    assert "Picked ppo_m1_k2: mean − std 80.0, below K = 1's 90.0." in markdown
+    assert "**picked**" in rows["ppo_m2_k2"] and "| 80.0 |" in rows["ppo_m2_k2"]  # 90 - 10 beats 100 - 50
+    assert sum("**picked**" in row for row in rows.values()) == 1
+    assert "Picked ppo_m2_k2: mean − std 80.0, below K = 1's 90.0." in markdown
     with pytest.raises(ValueError, match="not a kfold_check label"):
         kfold_pick.describe("ppo_k2")
