@@ -1,6 +1,6 @@
 """Pick each bundled K-fold entry's K and method from a ``benchmarks/kfold_check.sh`` grid (issue 5).
 
-    python benchmarks/kfold_pick.py --name kfold_check
+    python benchmarks/kfold_pick.py --name kfold_check kfold_check_critic
 
 For every task and algorithm (label prefix ``ppo``, ``trpo``, ``npg``), the variants of the grid (``k1``, ``m2_k2``,
 ``m2_k4``, ``m1_k2``, ...) are ranked by mean − std over seeds of each run's mean of its last 3 evaluations (the
@@ -71,28 +71,32 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--logs", type=Path, default=Path(__file__).resolve().parent / "logs")
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
-    parser.add_argument("--name", default="kfold_check", help="grid name (benchmarks/kfold_check.sh: kfold_check)")
+    parser.add_argument("--name", nargs="+", default=["kfold_check"], help="grid names (kfold_check.sh's GRID)")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    folder = args.logs / args.name
-    runs = [load_run(folder, spec) for spec in discover_runs(folder)]
-    if not runs:
-        print(f"no runs found in {folder}")
-        return 1
     lines = [
         "# K-fold entries: K and method per task",
         "",
-        f"From the `{args.name}` grid (`benchmarks/kfold_check.sh`) by `benchmarks/kfold_pick.py`. Each row: each run's"
-        " mean of its last 3 evaluations (deterministic, 5 episodes each), mean ± std (population) over seeds. Picked:"
-        " the K > 1 variant with the highest mean − std, used in `hyperparams/<algo>_kfold.yml`.",
+        "From `benchmarks/kfold_check.sh` grids by `benchmarks/kfold_pick.py`. Each row: each run's mean of its last 3"
+        " evaluations (deterministic, 5 episodes each), mean ± std (population) over seeds. Picked: the K > 1 variant"
+        " with the highest mean − std (the smaller K on a tie); `hyperparams/<algo>_kfold.yml` says which pick it uses.",
         "",
     ]
-    for env, summaries in summarize(runs, reference="").items():
-        by_algo: dict[str, dict[str, AlgoSummary]] = {}
-        for label, summary in summaries.items():
-            by_algo.setdefault(describe(label)[0], {})[label] = summary
-        lines += [f"## {env}", ""]
-        for algo, algo_summaries in by_algo.items():
-            lines += table(env, algo, algo_summaries)
+    for name in args.name:
+        folder = args.logs / name
+        runs = [load_run(folder, spec) for spec in discover_runs(folder)]
+        if not runs:
+            print(f"no runs found in {folder}")
+            return 1
+        overrides = sorted({" ".join(run.record.get("params", [])[2:]) for run in runs} - {""})
+        lines += [f"## Grid `{name}`", ""]
+        if overrides:
+            lines += [f"Overrides of the entries: {'; '.join(f'`{o}`' for o in overrides)}.", ""]
+        for env, summaries in summarize(runs, reference="").items():
+            by_algo: dict[str, dict[str, AlgoSummary]] = {}
+            for label, summary in summaries.items():
+                by_algo.setdefault(describe(label)[0], {})[label] = summary
+            for algo, algo_summaries in by_algo.items():
+                lines += table(env, algo, algo_summaries)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "kfold_tuning.md").write_text("\n".join(lines))
     print(f"wrote {args.out / 'kfold_tuning.md'}")
