@@ -1,6 +1,13 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldPPO (key: ppo_kfold).
-# rl-zoo3's tuned PPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus K = 2 folds with the paper's Method 2
-# (gradient averaging) and the seed's 32-32 baseline. Not tuned yet: the K-fold benchmark grid is pending.
+# rl-zoo3's tuned PPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus the K-fold keywords.
+# Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
+# the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
+# (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
+#   Tuned: CartPole-v1, Pendulum-v1. Not tuned yet: LunarLander-v3 and the MuJoCo tasks (K = 2, Method 2, the seed's
+#   32-32 baseline until their grids have run).
+# CartPole-v1: with the seed's 32-32 critic (10 epochs) every K > 1 was below K = 1 (500.0 +- 0.0): K = 2 428.8 +- 52.6,
+#   K = 4 302.6 +- 136.3, Method 1 K = 2 352.2 +- 112.9. With the policy's 64-64 value architecture and 20 epochs
+#   (grid kfold_check_critic) K = 2 and K = 4 reach 500.0 +- 0.0 like K = 1; K = 2 is the cheaper (CPU time 1.6x K = 1, K = 4 2.7x).
 CartPole-v1:
   n_envs: 8
   n_timesteps: 100000.0
@@ -15,8 +22,10 @@ CartPole-v1:
   clip_range: lin_0.2
   n_folds: 2
   fold_aggregation: gradient
-  baseline_net_arch: [32, 32]
-  n_baseline_epochs: 10
+  baseline_net_arch: [64, 64]
+  n_baseline_epochs: 20
+# Pendulum-v1: Method 1 with K = 2 -176.8 +- 9.9 (mean - std -186.7), above K = 1 -184.5 +- 16.3 (-200.8); Method 2
+#   K = 2 -181.1 +- 11.3, K = 4 -200.3 +- 32.2.
 Pendulum-v1:
   n_envs: 4
   n_timesteps: 100000.0
@@ -31,7 +40,7 @@ Pendulum-v1:
   use_sde: true
   sde_sample_freq: 4
   n_folds: 2
-  fold_aggregation: gradient
+  fold_aggregation: parameters
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
 LunarLander-v3:

@@ -1,0 +1,32 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 64
+      - 64
+  - - batch_size
+    - 256
+  - - clip_range
+    - lin_0.2
+  - - ent_coef
+    - 0.0
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 0.8
+  - - gamma
+    - 0.98
+  - - learning_rate
+    - lin_0.001
+  - - n_baseline_epochs
+    - 20
+  - - n_envs
+    - 8
+  - - n_epochs
+    - 20
+  - - n_folds
+    - 4
+  - - n_steps
+    - 32
+  - - n_timesteps
+    - 100000.0
+  - - policy
+    - MlpPolicy
