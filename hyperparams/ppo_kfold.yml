@@ -25,7 +25,7 @@ CartPole-v1:
   baseline_net_arch: [64, 64]
   n_baseline_epochs: 20
 # Pendulum-v1: Method 1 with K = 2 -176.8 +- 9.9 (mean - std -186.7), above K = 1 -184.5 +- 16.3 (-200.8); Method 2
-#   K = 2 -181.1 +- 11.3, K = 4 -200.3 +- 32.2.
+#   K = 2 -181.1 +- 11.3, K = 4 -200.3 +- 32.2. CPU time 1.1x K = 1's.
 Pendulum-v1:
   n_envs: 4
   n_timesteps: 100000.0
