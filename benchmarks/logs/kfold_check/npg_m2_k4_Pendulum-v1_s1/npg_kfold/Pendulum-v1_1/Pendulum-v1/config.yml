@@ -1,0 +1,28 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 32
+      - 32
+  - - fold_aggregation
+    - gradient
+  - - gamma
+    - 0.9
+  - - n_baseline_epochs
+    - 10
+  - - n_critic_updates
+    - 15
+  - - n_envs
+    - 2
+  - - n_folds
+    - 4
+  - - n_steps
+    - 1024
+  - - n_timesteps
+    - 100000.0
+  - - policy
+    - MlpPolicy
+  - - sde_sample_freq
+    - 4
+  - - target_kl
+    - 0.02
+  - - use_sde
+    - true
