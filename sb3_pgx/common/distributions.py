@@ -37,6 +37,8 @@ from stable_baselines3.common.type_aliases import PyTorchObs
 from torch.distributions import Bernoulli, Categorical, Normal
 from torch.distributions import kl_divergence as torch_kl
 
+from sb3_pgx.common.utils import n_rows, take_rows
+
 TorchPart = Union[Categorical, Bernoulli, Normal]  # noqa: UP007 (runtime alias)
 
 
@@ -143,16 +145,6 @@ def kl_divergence(old: Distribution | DistributionSnapshot, new: Distribution | 
     return total
 
 
-def _rows(obs: PyTorchObs, start: int, stop: int) -> PyTorchObs:
-    if isinstance(obs, dict):
-        return {key: value[start:stop] for key, value in obs.items()}
-    return obs[start:stop]
-
-
-def _n_rows(obs: PyTorchObs) -> int:
-    return len(next(iter(obs.values())) if isinstance(obs, dict) else obs)
-
-
 @th.no_grad()
 def policy_snapshot(policy: ActorCriticPolicy, obs: PyTorchObs, chunk: int = 4096) -> DistributionSnapshot:
     """The policy's action distribution at every state of ``obs``, computed in chunks and frozen.
@@ -161,18 +153,18 @@ def policy_snapshot(policy: ActorCriticPolicy, obs: PyTorchObs, chunk: int = 409
     :param obs: a batch of observations (tensor, or dict of tensors with the same batch size)
     :param chunk: states per forward pass (bounds memory on large rollouts)
     """
-    n = _n_rows(obs)
+    n = n_rows(obs)
     return DistributionSnapshot.cat(
-        [DistributionSnapshot.of(policy.get_distribution(_rows(obs, i, i + chunk))) for i in range(0, n, chunk)]
+        [DistributionSnapshot.of(policy.get_distribution(take_rows(obs, slice(i, i + chunk)))) for i in range(0, n, chunk)]
     )
 
 
 @th.no_grad()
 def mean_policy_kl(policy: ActorCriticPolicy, obs: PyTorchObs, old: DistributionSnapshot, chunk: int = 4096) -> float:
     """Mean over the states of ``obs`` of KL(old ‖ policy), ``old`` a :func:`policy_snapshot` of the same states."""
-    n = _n_rows(obs)
+    n = n_rows(obs)
     total = 0.0
     for i in range(0, n, chunk):
-        new = policy.get_distribution(_rows(obs, i, i + chunk))
+        new = policy.get_distribution(take_rows(obs, slice(i, i + chunk)))
         total += kl_divergence(old[slice(i, i + chunk)], new).sum().item()
     return total / n

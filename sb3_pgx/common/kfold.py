@@ -40,6 +40,7 @@ from torch.nn import functional as F
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.checks import check_int, check_positive
 from sb3_pgx.common.distributions import mean_policy_kl, policy_snapshot
+from sb3_pgx.common.utils import take_rows
 
 AGGREGATIONS = ("gradient", "parameters")
 
@@ -165,12 +166,6 @@ def _value_arch(policy: ActorCriticPolicy) -> list[int]:
     if isinstance(arch, dict):
         return list(arch.get("vf", []))
     return list(arch or [])
-
-
-def _take(obs: Any, index: np.ndarray) -> Any:
-    if isinstance(obs, dict):
-        return {key: value[index] for key, value in obs.items()}
-    return obs[index]
 
 
 class KFoldMixin(ClassNamedLearn):
@@ -307,7 +302,7 @@ class KFoldMixin(ClassNamedLearn):
                 order = train_index[np.random.permutation(len(train_index))]
                 for start in range(0, len(order), self.baseline_batch_size):
                     batch = order[start : start + self.baseline_batch_size]
-                    prediction = critic(obs_as_tensor(_take(obs, batch), self.device))
+                    prediction = critic(obs_as_tensor(take_rows(obs, batch), self.device))
                     target = th.as_tensor(flat_targets[batch], dtype=th.float32, device=self.device)
                     loss = F.mse_loss(prediction, target)
                     self.fold_critic_optimizer.zero_grad()
@@ -327,7 +322,9 @@ class KFoldMixin(ClassNamedLearn):
         obs = self._flat_observations()
         values = np.concatenate(
             [
-                critic(obs_as_tensor(_take(obs, np.arange(i, min(i + chunk, n_steps * n_envs))), self.device)).cpu().numpy()
+                critic(obs_as_tensor(take_rows(obs, np.arange(i, min(i + chunk, n_steps * n_envs))), self.device))
+                .cpu()
+                .numpy()
                 for i in range(0, n_steps * n_envs, chunk)
             ]
         )

@@ -13,13 +13,21 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.type_aliases import PyTorchObs
 
 
+def take_rows(obs: Any, index: Any) -> Any:
+    """Rows ``index`` (a slice or an index array) of a batch of observations, tensor or array (dict: per key)."""
+    if isinstance(obs, dict):
+        return {key: value[index] for key, value in obs.items()}
+    return obs[index]
+
+
+def n_rows(obs: Any) -> int:
+    """Batch size of a batch of observations (dict: of its first key)."""
+    return len(next(iter(obs.values())) if isinstance(obs, dict) else obs)
+
+
 def subsample(obs: PyTorchObs, step: int) -> PyTorchObs:
     """Every ``step``-th observation (dict observations: per key)."""
-    if step == 1:
-        return obs
-    if isinstance(obs, dict):
-        return {key: value[::step] for key, value in obs.items()}
-    return obs[::step]
+    return obs if step == 1 else take_rows(obs, slice(None, None, step))
 
 
 def policy_actions(actions: th.Tensor, action_space: spaces.Space) -> th.Tensor:
@@ -38,15 +46,8 @@ def normalized(advantages: th.Tensor, enabled: bool) -> th.Tensor:
 
 def index_samples(samples: NamedTuple, index: th.Tensor) -> Any:
     """Rows ``index`` of every tensor field of a rollout-samples tuple (dict observations: per key)."""
-
-    def take(field: Any) -> Any:
-        if field is None:
-            return None
-        if isinstance(field, dict):
-            return {key: value[index] for key, value in field.items()}
-        return field[index]
-
-    return type(samples)(*(take(field) for field in samples))
+    fields: list[Any] = [None if field is None else take_rows(field, index) for field in samples]
+    return type(samples)(*fields)
 
 
 def minibatches(samples: NamedTuple, batch_size: int) -> Iterator[tuple[th.Tensor, Any]]:
