@@ -13,10 +13,13 @@ set -e
 cd "$(dirname "$0")/.."
 source benchmarks/kfold_grid.sh
 suffixes=()
-for k in ${KS:-1 2}; do
-  if [[ $k == 1 ]]; then suffixes+=(k1); else suffixes+=("m2_k$k"); fi
-done
-[[ -n ${VARIANTS:-} ]] && read -r -a suffixes <<< "$VARIANTS"
+if [[ -n ${VARIANTS:-} ]]; then
+  read -r -a suffixes <<< "$VARIANTS"
+else
+  for k in ${KS:-1 2}; do
+    if [[ $k == 1 ]]; then suffixes+=(k1); else suffixes+=("m2_k$k"); fi
+  done
+fi
 status=0
 for algo in ${ALGOS:-ppo trpo npg}; do
   kfold_grid "${GRID:-kfold_check}" "${algo}_kfold" "hyperparams/${algo}_kfold.yml" "$algo" "${suffixes[@]}" -- \

@@ -1,6 +1,9 @@
 """Pick each bundled K-fold entry's K and method from a ``benchmarks/kfold_check.sh`` grid (issue 5).
 
-    python benchmarks/kfold_pick.py --name kfold_check kfold_check_critic
+    python benchmarks/kfold_pick.py --name kfold_check kfold_check_critic kfold:npg
+
+A name ``<grid>:<algo>[,<algo>...]`` takes only those algorithms' runs of that grid (``kfold:npg``: the TNPG runs of
+the seed-table grid of ``benchmarks/kfold.sh``, whose hyperparameter file the MuJoCo entries of ``npg_kfold`` use).
 
 For every task and algorithm (label prefix ``ppo``, ``trpo``, ``npg``), the variants of the grid (``k1``, ``m2_k2``,
 ``m2_k4``, ``m1_k2``, ...) are ranked by mean − std over seeds of each run's mean of its last 3 evaluations (the
@@ -17,10 +20,12 @@ import sys
 from pathlib import Path
 
 from kfold_tables import lower_bound
-from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
+from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
 
 LABEL = re.compile(r"^(?P<algo>[a-z]+)_(?:k1|m(?P<method>[12])_k(?P<k>\d+))$")
 METHODS = {"1": "parameters", "2": "gradient"}
+REPO = Path(__file__).resolve().parent.parent
+FOLD_KEYS = {"n_folds", "fold_aggregation"}  # set by the label (kfold_grid.sh)
 
 
 def describe(label: str) -> tuple[str, int, str]:
@@ -33,38 +38,63 @@ def describe(label: str) -> tuple[str, int, str]:
     return match["algo"], int(match["k"]), METHODS[match["method"]]
 
 
-def pick(summaries: dict[str, AlgoSummary]) -> str | None:
-    """The K > 1 label with the highest mean − std of the last-3-evaluation means, the smaller K (the cheaper) on a
-    tie; None when no K > 1 label has 2 seeds."""
-    scored = {
-        label: bound
-        for label, summary in summaries.items()
-        if describe(label)[1] > 1 and (bound := lower_bound(summary.last3())) is not None
-    }
-    return max(scored, key=lambda label: (scored[label], -describe(label)[1])) if scored else None
+def bounds(summaries: dict[str, AlgoSummary]) -> dict[str, float]:
+    """mean − std of the last-3-evaluation means of each label with >= 2 seeds."""
+    return {label: bound for label, summary in summaries.items() if (bound := lower_bound(summary.last3())) is not None}
 
 
-def table(env: str, algo: str, summaries: dict[str, AlgoSummary]) -> list[str]:
-    chosen = pick(summaries)
-    lines = [f"### {algo} on {env}", "", "| variant | K | fold_aggregation | seeds | last 3 evals | mean − std | |"]
-    lines.append("|---|---:|---|---:|---:|---:|---|")
+def pick(scored: dict[str, float]) -> str | None:
+    """The K > 1 label with the highest score (mean − std), the smaller K (the cheaper) on a tie; None when no K > 1
+    label has a score."""
+    candidates = [label for label in scored if describe(label)[1] > 1]
+    return max(candidates, key=lambda label: (scored[label], -describe(label)[1])) if candidates else None
+
+
+def table(env: str, algo: str, summaries: dict[str, AlgoSummary], files: str) -> list[str]:
+    scored = bounds(summaries)
+    chosen = pick(scored)
+    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {files}.", ""]
+    lines += ["| variant | K | fold_aggregation | seeds | last 3 evals | mean − std | |", "|---|---:|---|---:|---:|---:|---|"]
     for label, summary in sorted(summaries.items(), key=lambda item: describe(item[0])[1:]):
         _, k, method = describe(label)
         values = summary.last3()
         if not len(values):
             lines.append(f"| {label} | {k} | {method} | 0 | — | — | |")
             continue
-        bound = lower_bound(values)
         mark = "**picked**" if label == chosen else ""
-        bound_text = f"{bound:.1f}" if bound is not None else "—"
+        bound_text = f"{scored[label]:.1f}" if label in scored else "—"
         lines.append(f"| {label} | {k} | {method} | {len(values)} | {fmt_mean_std(values)} | {bound_text} | {mark} |")
-    base = summaries.get(f"{algo}_k1")
-    if chosen is not None and base is not None and (base_bound := lower_bound(base.last3())) is not None:
-        chosen_bound = lower_bound(summaries[chosen].last3())
-        assert chosen_bound is not None  # pick() only returns labels with a bound
+    base = f"{algo}_k1"
+    if chosen is not None and base in scored:
+        chosen_bound, base_bound = scored[chosen], scored[base]
         relation = "above" if chosen_bound > base_bound else "below" if chosen_bound < base_bound else "equal to"
         lines += ["", f"Picked {chosen}: mean − std {chosen_bound:.1f}, {relation} K = 1's {base_bound:.1f}."]
     return [*lines, ""]
+
+
+def hyperparameter_files(runs: list[RunResult], algo: str) -> str:
+    """The hyperparameter files (``--conf-file``, else the bundled one) that this algorithm's runs trained from."""
+    files = set()
+    for run in runs:
+        if describe(run.spec.algo)[0] != algo:
+            continue
+        argv = run.record.get("argv", [])
+        conf = argv[argv.index("--conf-file") + 1] if "--conf-file" in argv else f"hyperparams/{algo}_kfold.yml"
+        files.add(relative_to_repo(conf))
+    return ", ".join(f"`{name}`" for name in sorted(files))
+
+
+def relative_to_repo(path: str) -> str:
+    """``path`` relative to the repository, when it lies inside it."""
+    try:
+        return str(Path(path).resolve().relative_to(REPO))
+    except ValueError:
+        return path
+
+
+def overrides(record: dict) -> str:
+    """A run's hyperparameter overrides other than the K-fold keywords that its label sets."""
+    return " ".join(param for param in record.get("params", []) if param.split(":", 1)[0] not in FOLD_KEYS)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -82,21 +112,24 @@ def main(argv: list[str] | None = None) -> int:
         "",
     ]
     for name in args.name:
+        name, _, only = name.partition(":")
         folder = args.logs / name
         runs = [load_run(folder, spec) for spec in discover_runs(folder)]
+        if only:
+            runs = [run for run in runs if describe(run.spec.algo)[0] in only.split(",")]
         if not runs:
-            print(f"no runs found in {folder}")
+            print(f"no runs found in {folder}{f' for {only}' if only else ''}")
             return 1
-        overrides = sorted({" ".join(run.record.get("params", [])[2:]) for run in runs} - {""})
+        extra = sorted({overrides(run.record) for run in runs} - {""})
         lines += [f"## Grid `{name}`", ""]
-        if overrides:
-            lines += [f"Overrides of the entries: {'; '.join(f'`{o}`' for o in overrides)}.", ""]
+        if extra:
+            lines += [f"Overrides of the entries: {'; '.join(f'`{o}`' for o in extra)}.", ""]
         for env, summaries in summarize(runs, reference="").items():
             by_algo: dict[str, dict[str, AlgoSummary]] = {}
             for label, summary in summaries.items():
                 by_algo.setdefault(describe(label)[0], {})[label] = summary
             for algo, algo_summaries in by_algo.items():
-                lines += table(env, algo, algo_summaries)
+                lines += table(env, algo, algo_summaries, hyperparameter_files(runs, algo))
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "kfold_tuning.md").write_text("\n".join(lines))
     print(f"wrote {args.out / 'kfold_tuning.md'}")

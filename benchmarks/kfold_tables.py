@@ -121,12 +121,18 @@ def time_ratio(summaries: dict[int, AlgoSummary | None], k: int) -> str:
     return f"{other / base:.2f}x" if base and other else "—"
 
 
-def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
-    """Fraction of the updates of these runs whose rollout had fewer trajectories than folds (train/fold_fallback)."""
+def logged_values(runs: list[RunResult], logs: Path, key: str) -> list[float]:
+    """Every value the SB3 logger printed for ``key`` in these runs' training logs."""
     values = []
     for run in runs:
         tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
-        values += [t["train/fold_fallback"] for t in tables if "train/fold_fallback" in t]
+        values += [t[key] for t in tables if key in t]
+    return values
+
+
+def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
+    """Fraction of the updates of these runs whose rollout had fewer trajectories than folds (train/fold_fallback)."""
+    values = logged_values(runs, logs, "train/fold_fallback")
     return float(np.mean(values)) if values else None
 
 
@@ -134,11 +140,17 @@ def joint_step_kl(runs: list[RunResult], logs: Path, action_dims: int) -> float 
     """Mean joint KL of the accepted TRPO steps of these runs: sb3-contrib logs the KL averaged over the action
     dimensions as well as the states (train/kl_divergence_loss), the joint KL (rllab's measure) is that times the
     number of action dimensions."""
-    values = []
-    for run in runs:
-        tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
-        values += [t["train/kl_divergence_loss"] for t in tables if "train/kl_divergence_loss" in t]
+    values = logged_values(runs, logs, "train/kl_divergence_loss")
     return float(np.mean(values)) * action_dims if values else None
+
+
+def action_dims(env_id: str) -> int:
+    """Number of action dimensions of a (Box-action) Gymnasium task."""
+    env = gym.make(env_id)
+    try:
+        return int(np.prod(env.action_space.shape))
+    finally:
+        env.close()
 
 
 def step_size_note(by_env: dict[str, dict[str, AlgoSummary | None]], logs: Path) -> str:
@@ -148,7 +160,7 @@ def step_size_note(by_env: dict[str, dict[str, AlgoSummary | None]], logs: Path)
         summary = by_env.get(env, {}).get("trpo_k1")
         if summary is None:
             continue
-        kl = joint_step_kl(summary.runs, logs, int(np.prod(gym.make(env).action_space.shape)))
+        kl = joint_step_kl(summary.runs, logs, action_dims(env))
         if kl is not None:
             measured.append(f"{kl:.3f} on {task}")
     found = "; measured in the TRPO K = 1 runs, mean joint KL per step: " + ", ".join(measured) if measured else ""

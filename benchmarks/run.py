@@ -432,7 +432,6 @@ def record_invocation(argv: list[str], specs: list[RunSpec], args: argparse.Name
             "cwd": os.getcwd(),
             "python": sys.executable,
             "machine": f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} CPUs",
-            "software": grid.software_versions(),
             "date": now_iso(),
             "runs": [spec.to_dict() for spec in specs],
             "n_timesteps": args.n_timesteps,

@@ -255,5 +255,10 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     assert "**picked**" in rows["ppo_m2_k2"] and "| 80.0 |" in rows["ppo_m2_k2"]  # 90 - 10 beats 100 - 50
     assert sum("**picked**" in row for row in rows.values()) == 1
     assert "Picked ppo_m2_k2: mean − std 80.0, below K = 1's 90.0." in markdown
+    assert "Hyperparameters: `hyperparams/ppo_kfold.yml`." in markdown  # no --conf-file: the bundled file
     with pytest.raises(ValueError, match="not a kfold_check label"):
         kfold_pick.describe("ppo_k2")
+    # the overrides line names what the grid changed in the entry, wherever the K-fold keywords stand
+    record = {"params": ["n_envs:8", "n_folds:2", "batch_size:64", "fold_aggregation:'gradient'"]}
+    assert kfold_pick.overrides(record) == "n_envs:8 batch_size:64"
+    assert kfold_pick.overrides({"params": ["n_folds:1", "fold_aggregation:'gradient'"]}) == ""
