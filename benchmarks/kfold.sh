@@ -6,6 +6,7 @@
 # TRPO Method 1 (its K = 1 runs are TRPO Method 2's), KFoldPPO. Resumable: finished runs are skipped; a failed run
 # does not stop the later tables (the script exits non-zero at the end).
 # TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1".
+# To stop after the runs in flight: touch benchmarks/logs/kfold/STOP (remove it to resume).
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
 cd "$(dirname "$0")/.."

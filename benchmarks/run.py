@@ -15,6 +15,8 @@ Notes on what rl-zoo3 does with the flags we pass (rl_zoo3 2.x, ``exp_manager.py
 * Evaluation is deterministic except on Atari and MiniGrid envs, uses ``--n-eval-envs`` envs (default 1) and
   ``--eval-episodes`` episodes, and is saved to ``<exp>/evaluations.npz`` (``timesteps`` = total env steps).
 * Training envs are wrapped in ``Monitor`` writing ``<exp>/<rank>.monitor.csv`` (one file per training env).
+* To stop a long grid without losing the runs in flight, create ``<logs>/<name>/STOP``: the runner starts no new run,
+  waits for the running ones, and exits with code 3; remove the file to resume.
 * The zoo catches ``KeyboardInterrupt`` during ``learn()`` and saves the model with exit code 0, so a run is only
   marked done when the saved model really holds ``n_timesteps`` steps. Subprocesses are started in their own session
   so that Ctrl-C reaches only this runner, which then stops them with SIGTERM.
@@ -43,6 +45,8 @@ from grid import RunSpec
 DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
 #: Seconds given to an interrupted training subprocess to exit after SIGTERM before SIGKILL.
 KILL_GRACE = 10.0
+STOP_FILE = "STOP"  # in the grid folder: start no new runs (let the running ones finish)
+STOPPED = 3  # exit code of a grid stopped by STOP_FILE
 
 
 @dataclass
@@ -392,9 +396,14 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
     running: list[ActiveRun] = []
     n_done = n_failed = 0
     grid_start = last_status = time.monotonic()
+    stop_file = grid.grid_dir(args.logs, args.name) / STOP_FILE
+    stopping = False
     try:
         while queued or running:
-            while queued and len(running) < args.jobs:
+            if queued and not stopping and stop_file.exists():
+                stopping = True
+                log(f"{stop_file} exists: starting none of the {len(queued)} queued run(s), waiting for {len(running)}")
+            while queued and not stopping and len(running) < args.jobs:
                 active = start_run(queued.pop(0), args, extra)
                 running.append(active)
                 log(f"start   {active.spec.label()} -> {active.folder / grid.LOG_FILE}")
@@ -411,13 +420,22 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 for active in running:
                     elapsed = fmt_duration(time.monotonic() - active.started)
                     log(f"running {active.spec.label()}: {elapsed}, {latest_eval(active)}")
+            if stopping and not running:
+                break
             time.sleep(0.5)
     except KeyboardInterrupt:
         log(f"interrupted: stopping {len(running)} running run(s); they will restart from scratch next time")
         for active in running:
             finish_run(active, stop_process(active.process), args, extra, interrupted=True)
         return 130
-    log(f"grid {args.name!r} finished in {fmt_duration(time.monotonic() - grid_start)}: {n_done} done, {n_failed} failed")
+    elapsed = fmt_duration(time.monotonic() - grid_start)
+    if stopping:
+        log(
+            f"grid {args.name!r} stopped after {elapsed}: {n_done} done, {n_failed} failed, {len(queued)} not started "
+            f"(remove {stop_file} to resume)"
+        )
+        return STOPPED
+    log(f"grid {args.name!r} finished in {elapsed}: {n_done} done, {n_failed} failed")
     return 1 if n_failed else 0
 
 

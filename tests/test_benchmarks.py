@@ -105,6 +105,16 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     png = out / "tiny_CartPole-v1.png"
     assert png.is_file() and png.read_bytes().startswith(b"\x89PNG")
 
+    # a STOP file in the grid folder: no new run starts, the exit code says the grid is not complete
+    (logs / "tiny" / "STOP").touch()
+    more = [*grid_args[:8], "1", *grid_args[8:]]  # seeds 0 1
+    stopped = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "run.py"), *more], capture_output=True, text=True, timeout=TIMEOUT
+    )
+    assert stopped.returncode == 3, stopped.stdout + stopped.stderr
+    assert "1 to run" in stopped.stdout and "starting none of the 1 queued run(s)" in stopped.stdout
+    assert not (logs / "tiny" / "ppg_CartPole-v1_s1").exists()
+
 
 def test_kl_trace_reads_what_sb3_prints() -> None:
     """benchmarks/kl_trace.py parses SB3's stdout tables back into the values that were logged."""
