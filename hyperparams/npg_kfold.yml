@@ -3,8 +3,7 @@
 # Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
-#   Tuned: CartPole-v1, Pendulum-v1, and the MuJoCo tasks (from the K-fold table grid, Method 2 only; see below).
-#   Not tuned yet: LunarLander-v3 (K = 2, Method 2, the seed's 32-32 baseline until its grid has run).
+#   Tuned: all six tasks (the MuJoCo ones from the K-fold table grid, Method 2 only; see below).
 # CartPole-v1: Method 2 with K = 4 500.0 +- 0.0, above K = 1 466.2 +- 47.8 (mean - std 418.5); Method 2 K = 2
 #   461.3 +- 54.7, Method 1 K = 2 472.0 +- 8.6. CPU time 1.9x K = 1's.
 CartPole-v1:
@@ -38,6 +37,8 @@ Pendulum-v1:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# LunarLander-v3: Method 2 with K = 2 83.1 +- 10.2 (mean - std 72.9), above K = 1 -10.3 +- 109.2 (-119.5); Method 2
+#   K = 4 -14.8 +- 73.2, Method 1 K = 2 87.8 +- 98.2. CPU time 1.24x K = 1's. Far from solved at this 300k budget.
 LunarLander-v3:
   n_envs: 2
   n_timesteps: 300000.0

@@ -3,8 +3,8 @@
 # Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
-#   Tuned: CartPole-v1, Pendulum-v1. Not tuned yet: LunarLander-v3 and the MuJoCo tasks (K = 2, Method 2, the seed's
-#   32-32 baseline until their grids have run).
+#   Tuned: CartPole-v1, Pendulum-v1, LunarLander-v3. Not tuned yet: the MuJoCo tasks (K = 2, Method 2, the seed's
+#   32-32 baseline until their grid has run).
 # CartPole-v1: Method 1 with K = 2 483.8 +- 23.0 (mean - std 460.8), above K = 1 453.3 +- 24.8 (428.5); Method 2
 #   K = 2 438.2 +- 87.4, K = 4 469.9 +- 25.7. CPU time 1.4x K = 1's.
 CartPole-v1:
@@ -37,6 +37,10 @@ Pendulum-v1:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# LunarLander-v3: Method 2 with K = 4 87.7 +- 31.2 (mean - std 56.4), above K = 1 -50.1 +- 26.3 (-76.5); Method 2
+#   K = 2 69.2 +- 172.4, Method 1 K = 2 -30.3 +- 96.6. CPU time 1.7x K = 1's. In 32% of K = 4's updates the 2 x 512
+#   steps held fewer than 4 trajectories (contiguous folds, train/fold_fallback); 0% with K = 2. Far from solved at
+#   this 200k budget.
 LunarLander-v3:
   n_envs: 2
   n_timesteps: 200000.0
@@ -47,7 +51,7 @@ LunarLander-v3:
   gamma: 0.99
   learning_rate: 0.001
   n_critic_updates: 15
-  n_folds: 2
+  n_folds: 4
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10

@@ -1,0 +1,28 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 32
+      - 32
+  - - fold_aggregation
+    - parameters
+  - - gae_lambda
+    - 0.98
+  - - gamma
+    - 0.99
+  - - learning_rate
+    - 0.001
+  - - n_baseline_epochs
+    - 10
+  - - n_critic_updates
+    - 15
+  - - n_envs
+    - 2
+  - - n_folds
+    - 2
+  - - n_steps
+    - 512
+  - - n_timesteps
+    - 300000.0
+  - - policy
+    - MlpPolicy
+  - - target_kl
+    - 0.01
