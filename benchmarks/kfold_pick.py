@@ -4,6 +4,8 @@
 
 A name ``<grid>:<algo>[,<algo>...]`` takes only those algorithms' runs of that grid (``kfold:npg``: the TNPG runs of
 the seed-table grid of ``benchmarks/kfold.sh``, whose hyperparameter file the MuJoCo entries of ``npg_kfold`` use).
+Beside each variant: its CPU time over K = 1's, and the share of its updates that had fewer trajectories than folds
+(``train/fold_fallback``: contiguous folds instead).
 
 For every task and algorithm (label prefix ``ppo``, ``trpo``, ``npg``), the variants of the grid (``k1``, ``m2_k2``,
 ``m2_k4``, ``m1_k2``, ...) are ranked by mean − std over seeds of each run's mean of its last 3 evaluations (the
@@ -19,8 +21,8 @@ import re
 import sys
 from pathlib import Path
 
-from kfold_tables import lower_bound
-from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
+from kfold_tables import fallback_rate, lower_bound, seconds_ratio
+from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
 
 LABEL = re.compile(r"^(?P<algo>[a-z]+)_(?:k1|m(?P<method>[12])_k(?P<k>\d+))$")
 METHODS = {"1": "parameters", "2": "gradient"}
@@ -50,21 +52,30 @@ def pick(scored: dict[str, float]) -> str | None:
     return max(candidates, key=lambda label: (scored[label], -describe(label)[1])) if candidates else None
 
 
-def table(env: str, algo: str, summaries: dict[str, AlgoSummary], files: str) -> list[str]:
+def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) -> list[str]:
     scored = bounds(summaries)
     chosen = pick(scored)
-    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {files}.", ""]
-    lines += ["| variant | K | fold_aggregation | seeds | last 3 evals | mean − std | |", "|---|---:|---|---:|---:|---:|---|"]
+    base = f"{algo}_k1"
+    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries)}.", ""]
+    lines += [
+        "| variant | K | fold_aggregation | seeds | last 3 evals | mean − std | CPU time vs K = 1 | fold fallback | |",
+        "|---|---:|---|---:|---:|---:|---:|---:|---|",
+    ]
     for label, summary in sorted(summaries.items(), key=lambda item: describe(item[0])[1:]):
         _, k, method = describe(label)
         values = summary.last3()
         if not len(values):
-            lines.append(f"| {label} | {k} | {method} | 0 | — | — | |")
+            lines.append(f"| {label} | {k} | {method} | 0 | — | — | — | — | |")
             continue
         mark = "**picked**" if label == chosen else ""
         bound_text = f"{scored[label]:.1f}" if label in scored else "—"
-        lines.append(f"| {label} | {k} | {method} | {len(values)} | {fmt_mean_std(values)} | {bound_text} | {mark} |")
-    base = f"{algo}_k1"
+        cpu = seconds_ratio(summary, summaries.get(base))
+        fallback = fallback_rate(summary.runs, logs) if k > 1 else None
+        fallback_text = f"{fallback:.0%}" if fallback is not None else "—"
+        lines.append(
+            f"| {label} | {k} | {method} | {len(values)} | {fmt_mean_std(values)} | {bound_text} | {cpu} "
+            f"| {fallback_text} | {mark} |"
+        )
     if chosen is not None and base in scored:
         chosen_bound, base_bound = scored[chosen], scored[base]
         relation = "above" if chosen_bound > base_bound else "below" if chosen_bound < base_bound else "equal to"
@@ -72,16 +83,10 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], files: str) ->
     return [*lines, ""]
 
 
-def hyperparameter_files(runs: list[RunResult], algo: str) -> str:
-    """The hyperparameter files (``--conf-file``, else the bundled one) that this algorithm's runs trained from."""
-    files = set()
-    for run in runs:
-        if describe(run.spec.algo)[0] != algo:
-            continue
-        argv = run.record.get("argv", [])
-        conf = argv[argv.index("--conf-file") + 1] if "--conf-file" in argv else f"hyperparams/{algo}_kfold.yml"
-        files.add(relative_to_repo(conf))
-    return ", ".join(f"`{name}`" for name in sorted(files))
+def hyperparameter_files(summaries: dict[str, AlgoSummary]) -> str:
+    """The hyperparameter files that these runs trained from (as the runner recorded them), relative to the repo."""
+    files = {run.record.get("hyperparams_file") or "rl-zoo3 default" for s in summaries.values() for run in s.runs}
+    return ", ".join(f"`{relative_to_repo(name)}`" for name in sorted(files))
 
 
 def relative_to_repo(path: str) -> str:
@@ -129,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
             for label, summary in summaries.items():
                 by_algo.setdefault(describe(label)[0], {})[label] = summary
             for algo, algo_summaries in by_algo.items():
-                lines += table(env, algo, algo_summaries, hyperparameter_files(runs, algo))
+                lines += table(env, algo, algo_summaries, folder)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "kfold_tuning.md").write_text("\n".join(lines))
     print(f"wrote {args.out / 'kfold_tuning.md'}")

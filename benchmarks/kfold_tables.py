@@ -110,15 +110,21 @@ def run_seconds(run: RunResult) -> float | None:
     return float(value) if value else None
 
 
+def mean_seconds(summary: AlgoSummary | None) -> float | None:
+    """Mean CPU (or wall-clock) seconds of a cell's finished runs."""
+    values = [t for run in (summary.runs if summary else []) if (t := run_seconds(run)) is not None]
+    return float(np.mean(values)) if values else None
+
+
+def seconds_ratio(summary: AlgoSummary | None, base: AlgoSummary | None) -> str:
+    """Mean CPU (or wall-clock) seconds of ``summary``'s runs over those of ``base``'s, e.g. ``1.25x``."""
+    other, reference = mean_seconds(summary), mean_seconds(base)
+    return f"{other / reference:.2f}x" if reference and other else "—"
+
+
 def time_ratio(summaries: dict[int, AlgoSummary | None], k: int) -> str:
     """Mean CPU (or wall-clock) seconds of the K = k runs over those of the K = 1 runs."""
-
-    def seconds(summary: AlgoSummary | None) -> float | None:
-        values = [t for run in (summary.runs if summary else []) if (t := run_seconds(run)) is not None]
-        return float(np.mean(values)) if values else None
-
-    base, other = seconds(summaries[1]), seconds(summaries[k])
-    return f"{other / base:.2f}x" if base and other else "—"
+    return seconds_ratio(summaries[k], summaries[1])
 
 
 def logged_values(runs: list[RunResult], logs: Path, key: str) -> list[float]:

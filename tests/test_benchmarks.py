@@ -255,9 +255,15 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     # (80, 100) -> 90 ± 10, a tie that the smaller K wins (m1_k4 comes first on disk); m2_k4 one seed: not picked
     seeds = {"ppo_k1": (90, 110), "ppo_m1_k2": (150, 50), "ppo_m1_k4": (80, 100), "ppo_m2_k2": (80, 100)}
     seeds["ppo_m2_k4"] = (200,)
+    # as the runner records them: the hyperparameter file the zoo read, CPU seconds (K = 1 100 s, m2_k2 150 s), and
+    # for K > 1 the logged train/fold_fallback (m2_k2: 1 of its 4 updates)
+    bundled = str(BENCHMARKS.parent / "hyperparams" / "ppo_kfold.yml")
     for label, means in seeds.items():
         for seed, mean in enumerate(means):
-            write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1))
+            record = {"hyperparams_file": bundled, "cpu_seconds": 150.0 if label == "ppo_m2_k2" else 100.0}
+            fallbacks = [float(seed == 0), 0.0] if label == "ppo_m2_k2" else [0.0]
+            log = sb3_stdout([{"train/fold_fallback": value} for value in fallbacks]) if label != "ppo_k1" else ""
+            write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1), record, log)
     kfold_pick = benchmark_module("kfold_pick")
     assert kfold_pick.main(["--logs", str(tmp_path / "logs"), "--out", str(tmp_path)]) == 0
     markdown = (tmp_path / "kfold_tuning.md").read_text()
@@ -266,6 +272,8 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     assert sum("**picked**" in row for row in rows.values()) == 1
     assert "Picked ppo_m2_k2: mean − std 80.0, below K = 1's 90.0." in markdown
     assert "Hyperparameters: `hyperparams/ppo_kfold.yml`." in markdown  # no --conf-file: the bundled file
+    assert "| 1.50x | 25% |" in rows["ppo_m2_k2"] and "| 1.00x | 0% |" in rows["ppo_m1_k2"]
+    assert "| 1.00x | — |" in rows["ppo_k1"]  # K = 1 has no folds to fall back from
     with pytest.raises(ValueError, match="not a kfold_check label"):
         kfold_pick.describe("ppo_k2")
     # the overrides line names what the grid changed in the entry, wherever the K-fold keywords stand

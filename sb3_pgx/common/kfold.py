@@ -322,9 +322,7 @@ class KFoldMixin(ClassNamedLearn):
         obs = self._flat_observations()
         values = np.concatenate(
             [
-                critic(obs_as_tensor(take_rows(obs, np.arange(i, min(i + chunk, n_steps * n_envs))), self.device))
-                .cpu()
-                .numpy()
+                critic(obs_as_tensor(take_rows(obs, slice(i, i + chunk)), self.device)).cpu().numpy()
                 for i in range(0, n_steps * n_envs, chunk)
             ]
         )
