@@ -11,6 +11,8 @@ For every task and algorithm (label prefix ``ppo``, ``trpo``, ``npg``), the vari
 ``m2_k4``, ``m1_k2``, ...) are ranked by mean − std over seeds of each run's mean of its last 3 evaluations (the
 paper's criterion, on a less noisy measure than the single final evaluation). The pick is the best variant with
 K > 1, since the entry is a K-fold entry; K = 1 (the base algorithm) is shown beside it, and whether it did better.
+When a table's runs trained with settings that its hyperparameter file's entry no longer has (the entry was changed
+after the grid ran), the table says which keys differ: its rows describe the runs, not the current entry.
 Written: ``<out>/kfold_tuning.md``.
 """
 
@@ -21,6 +23,8 @@ import re
 import sys
 from pathlib import Path
 
+import yaml
+from grid import experiment_dir, read_zoo_yaml
 from kfold_tables import fallback_rate, lower_bound, seconds_ratio
 from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
 
@@ -57,6 +61,9 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     chosen = pick(scored)
     base = f"{algo}_k1"
     lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries)}.", ""]
+    changed = entry_changes(env, summaries, logs)
+    if changed:
+        lines += [f"The entry has changed since these runs ({'; '.join(changed)}): the rows are the runs' settings.", ""]
     lines += [
         "| variant | K | fold_aggregation | seeds | last 3 evals | mean − std | CPU time vs K = 1 | fold fallback | |",
         "|---|---:|---|---:|---:|---:|---:|---:|---|",
@@ -87,6 +94,24 @@ def hyperparameter_files(summaries: dict[str, AlgoSummary]) -> str:
     """The hyperparameter files that these runs trained from (as the runner recorded them), relative to the repo."""
     files = {run.record.get("hyperparams_file") or "rl-zoo3 default" for s in summaries.values() for run in s.runs}
     return ", ".join(f"`{relative_to_repo(name)}`" for name in sorted(files))
+
+
+def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> list[str]:
+    """``key: <value in the runs> -> <value now>`` for each hyperparameter where a run's saved ``config.yml`` differs
+    from the current entry of the file it trained from (keys set on the command line are the run's own)."""
+    changes: set[str] = set()
+    for summary in summaries.values():
+        for run in summary.runs:
+            conf_file = run.record.get("hyperparams_file")
+            trained = read_zoo_yaml(experiment_dir(logs / run.spec.run_id, run.spec.algo), "config.yml")
+            if not conf_file or not trained or not Path(conf_file).is_file():
+                continue
+            current = (yaml.safe_load(Path(conf_file).read_text()) or {}).get(env, {})
+            own = {param.split(":", 1)[0] for param in run.record.get("params", [])}
+            for key in sorted((set(trained) | set(current)) - own):
+                if trained.get(key) != current.get(key):
+                    changes.add(f"`{key}`: {trained.get(key, 'unset')} -> {current.get(key, 'unset')}")
+    return sorted(changes)
 
 
 def relative_to_repo(path: str) -> str:

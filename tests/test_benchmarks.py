@@ -7,6 +7,7 @@ import json
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 from types import ModuleType
 
@@ -105,15 +106,31 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     png = out / "tiny_CartPole-v1.png"
     assert png.is_file() and png.read_bytes().startswith(b"\x89PNG")
 
-    # a STOP file in the grid folder: no new run starts, the exit code says the grid is not complete
-    (logs / "tiny" / "STOP").touch()
-    more = [*grid_args[:8], "1", *grid_args[8:]]  # seeds 0 1
+    # a STOP file created while a run is in flight: that run finishes and is kept, the queued one never starts, and
+    # the exit code says the grid is not complete
+    more = [*grid_args[:8], "1", "2", *grid_args[8:]]  # seeds 0 1 2, one at a time
+    in_flight = logs / "tiny" / "ppg_CartPole-v1_s1" / "run.json"
+    with subprocess.Popen(
+        [sys.executable, str(BENCHMARKS / "run.py"), *more], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    ) as grid_process:
+        deadline = time.monotonic() + TIMEOUT
+        while not in_flight.exists() and grid_process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        (logs / "tiny" / "STOP").touch()
+        stopped_output = grid_process.communicate(timeout=TIMEOUT)[0]
+    assert grid_process.returncode == 3, stopped_output
+    assert "starting none of the 1 queued run(s), waiting for 1" in stopped_output
+    assert json.loads((logs / "tiny" / "ppg_CartPole-v1_s1" / "done.json").read_text())["status"] == "done"
+    assert not (logs / "tiny" / "ppg_CartPole-v1_s2").exists()
+
+    # a STOP file present at start: nothing starts
     stopped = subprocess.run(
         [sys.executable, str(BENCHMARKS / "run.py"), *more], capture_output=True, text=True, timeout=TIMEOUT
     )
     assert stopped.returncode == 3, stopped.stdout + stopped.stderr
-    assert "1 to run" in stopped.stdout and "starting none of the 1 queued run(s)" in stopped.stdout
-    assert not (logs / "tiny" / "ppg_CartPole-v1_s1").exists()
+    assert "2 done (skipped), 1 to run" in stopped.stdout
+    assert "starting none of the 1 queued run(s), waiting for 0" in stopped.stdout
+    assert not (logs / "tiny" / "ppg_CartPole-v1_s2").exists()
 
 
 def test_kl_trace_reads_what_sb3_prints() -> None:
@@ -280,3 +297,32 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     record = {"params": ["n_envs:8", "n_folds:2", "batch_size:64", "fold_aggregation:'gradient'"]}
     assert kfold_pick.overrides(record) == "n_envs:8 batch_size:64"
     assert kfold_pick.overrides({"params": ["n_folds:1", "fold_aggregation:'gradient'"]}) == ""
+
+
+def test_kfold_pick_names_entry_changes_since_the_runs(tmp_path: Path) -> None:
+    """A table whose runs trained with settings the entry no longer has says which keys changed (not the ones that
+    the run set on its command line)."""
+    from collections import OrderedDict
+
+    import yaml
+
+    folder = tmp_path / "logs" / "kfold_check"
+    conf = tmp_path / "ppo_kfold.yml"
+    conf.write_text(yaml.safe_dump({"CartPole-v1": {"n_envs": 8, "baseline_net_arch": [64, 64], "n_folds": 2}}))
+    record = {"hyperparams_file": str(conf), "params": ["n_folds:1"]}
+    write_finished_run(folder, "ppo_k1", "CartPole-v1", 0, (1.0, 2.0, 3.0), record)
+    write_finished_run(folder, "ppo_k1", "CartPole-v1", 1, (1.0, 2.0, 3.0), record)
+    saved = {"n_envs": 8, "baseline_net_arch": [32, 32], "n_folds": 1, "n_baseline_epochs": 10}  # as trained
+    kfold_pick = benchmark_module("kfold_pick")
+    runs = [kfold_pick.load_run(folder, spec) for spec in kfold_pick.discover_runs(folder)]
+    summaries = kfold_pick.summarize(runs, reference="")["CartPole-v1"]
+
+    assert kfold_pick.entry_changes("CartPole-v1", summaries, folder) == []  # no config.yml: nothing to compare
+    for seed in (0, 1):
+        zoo_dir = folder / f"ppo_k1_CartPole-v1_s{seed}" / "algo" / "CartPole-v1_1" / "CartPole-v1"
+        zoo_dir.mkdir()
+        (zoo_dir / "config.yml").write_text(yaml.dump(OrderedDict(sorted(saved.items()))))  # rl-zoo3's format
+    assert kfold_pick.entry_changes("CartPole-v1", summaries, folder) == [
+        "`baseline_net_arch`: [32, 32] -> [64, 64]",
+        "`n_baseline_epochs`: 10 -> unset",
+    ]
