@@ -61,6 +61,9 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     chosen = pick(scored)
     base = f"{algo}_k1"
     lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries)}.", ""]
+    extra = sorted({overrides(run.record) for summary in summaries.values() for run in summary.runs} - {""})
+    if extra:
+        lines += [f"Overrides of the entry: {'; '.join(f'`{o}`' for o in extra)}.", ""]
     changed = entry_changes(env, summaries, logs)
     if changed:
         lines += [f"The entry has changed since these runs ({'; '.join(changed)}): the rows are the runs' settings.", ""]
@@ -150,10 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         if not runs:
             print(f"no runs found in {folder}{f' for {only}' if only else ''}")
             return 1
-        extra = sorted({overrides(run.record) for run in runs} - {""})
         lines += [f"## Grid `{name}`", ""]
-        if extra:
-            lines += [f"Overrides of the entries: {'; '.join(f'`{o}`' for o in extra)}.", ""]
         for env, summaries in summarize(runs, reference="").items():
             by_algo: dict[str, dict[str, AlgoSummary]] = {}
             for label, summary in summaries.items():

@@ -278,6 +278,7 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     for label, means in seeds.items():
         for seed, mean in enumerate(means):
             record = {"hyperparams_file": bundled, "cpu_seconds": 150.0 if label == "ppo_m2_k2" else 100.0}
+            record["params"] = ["n_folds:2", "n_envs:8"]  # the K-fold keys are the label's, n_envs an override
             fallbacks = [float(seed == 0), 0.0] if label == "ppo_m2_k2" else [0.0]
             log = sb3_stdout([{"train/fold_fallback": value} for value in fallbacks]) if label != "ppo_k1" else ""
             write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1), record, log)
@@ -289,6 +290,7 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
     assert sum("**picked**" in row for row in rows.values()) == 1
     assert "Picked ppo_m2_k2: mean − std 80.0, below K = 1's 90.0." in markdown
     assert "Hyperparameters: `hyperparams/ppo_kfold.yml`." in markdown  # no --conf-file: the bundled file
+    assert "Overrides of the entry: `n_envs:8`." in markdown
     assert "| 1.50x | 25% |" in rows["ppo_m2_k2"] and "| 1.00x | 0% |" in rows["ppo_m1_k2"]
     assert "| 1.00x | — |" in rows["ppo_k1"]  # K = 1 has no folds to fall back from
     with pytest.raises(ValueError, match="not a kfold_check label"):
