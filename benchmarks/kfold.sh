@@ -2,11 +2,11 @@
 # Issue 5 benchmark: the three result tables of seed 002 (K-fold baselines; Kota et al. arXiv 1701.00867), rebuilt on
 # Walker2d-v5, Hopper-v5 and HalfCheetah-v5 with the seed's networks and data sizes (benchmarks/conf/kfold/), K = 1, 2, 4,
 # 3 seeds x 1M steps, plus the same grid for KFoldPPO with our settings (hyperparams/ppo_kfold.yml).
-# One grid (`kfold`), filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2,
-# TRPO Method 1 (its K = 1 runs are TRPO Method 2's), KFoldPPO. Resumable: finished runs are skipped; a failed run
-# does not stop the later tables (the script exits non-zero at the end).
+# Grid `kfold`, filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2, TRPO
+# Method 1 (its K = 1 runs are TRPO Method 2's); KFoldPPO has its own grid (`kfold_ppo`). Resumable: finished runs are
+# skipped; a failed run does not stop the later tables (the script exits non-zero at the end).
 # TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1".
-# To stop after the runs in flight: touch benchmarks/logs/kfold/STOP (remove it to resume).
+# To stop after the runs in flight: touch benchmarks/logs/<grid>/STOP (remove it to resume).
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
 cd "$(dirname "$0")/.."
@@ -24,9 +24,13 @@ for table in $TABLES; do
     npg_m2) kfold_grid kfold npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 -- $COMMON ;;
     trpo_m1) kfold_grid kfold trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4 -- $COMMON ;;
     # PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
-    # trajectories. 8 envs (the same gradient steps per env step) give >= 8 pieces per rollout, for every K alike.
-    ppo) EXTRA="n_envs:8" kfold_grid kfold ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
-    *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo)" >&2; exit 2 ;;
+    # trajectories. 8 envs x 64 steps keep the entry's 512 steps and gradient steps per update and give 8 pieces per
+    # rollout, for every K alike (grid kfold_ppo).
+    ppo) EXTRA="n_envs:8 n_steps:64" kfold_grid kfold_ppo ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
+    # The first KFoldPPO grid: 8 envs x 512 steps, 8 times the entry's data per update and 1/8 of its updates; Walker2d
+    # stalled near 700 where 8 x 64 reaches 4193 (seed 0, K = 1). Kept for the record (grid kfold, labels ppo_*).
+    ppo_8x512) EXTRA="n_envs:8" kfold_grid kfold ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
+    *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo ppo_8x512)" >&2; exit 2 ;;
   esac
 done
 exit $status

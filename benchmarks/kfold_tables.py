@@ -38,10 +38,12 @@ class Table:
     method: str  # m1 (parameter averaging) or m2 (gradient averaging); K = 1 is the same run for both
     title: str
     seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (seed 002)
+    grid: str | None = None  # the grid holding its runs; None: the one named on the command line (kfold)
+    tag: str = ""  # tells two tables of the same algorithm and method apart (file names of the curves)
 
     @property
     def key(self) -> str:
-        return f"{self.algo}_{self.method}"
+        return f"{self.algo}_{self.method}" + (f"_{self.tag}" if self.tag else "")
 
     @property
     def labels(self) -> dict[int, str]:
@@ -83,7 +85,20 @@ TABLES = (
             "Cheetah": ((609.5, 215.3), (445.9, 228.8), (445.9, 181.9)),
         },
     ),
-    Table("ppo", "m2", "Method 2 with KFoldPPO and our settings (hyperparams/ppo_kfold.yml; not in the seed)", None),
+    Table(
+        "ppo",
+        "m2",
+        "Method 2 with KFoldPPO and our settings (hyperparams/ppo_kfold.yml, 8 envs x 64 steps; not in the seed)",
+        None,
+        grid="kfold_ppo",
+    ),
+    Table(
+        "ppo",
+        "m2",
+        "Method 2 with KFoldPPO, 8 envs x 512 steps (the first PPO grid: 8x the entry's steps per update)",
+        None,
+        tag="8x512",
+    ),
 )
 
 
@@ -287,25 +302,30 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     folder = args.logs / args.name
-    runs = [load_run(folder, spec) for spec in discover_runs(folder)]
-    if not runs:
+    names = list(dict.fromkeys([args.name, *(table.grid for table in TABLES if table.grid)]))
+    runs = {name: [load_run(args.logs / name, spec) for spec in discover_runs(args.logs / name)] for name in names}
+    if not runs[args.name]:
         print(f"no runs found in {folder}")
         return 1
-    by_env = summarize(runs, reference="")
-    n_done = sum(run.complete for run in runs)
+    by_grid = {name: summarize(grid_runs, reference="") for name, grid_runs in runs.items()}
+    by_env = by_grid[args.name]
+    n_done = sum(run.complete for grid_runs in runs.values() for run in grid_runs)
+    n_runs = sum(len(grid_runs) for grid_runs in runs.values())
+    sources = ", ".join(f"`{args.logs / name}`" for name in names)
     lines = [
         "# K-fold baselines: seed 002's tables rebuilt",
         "",
-        f"Generated {datetime.now().astimezone().isoformat(timespec='seconds')} from `{folder}` by "
+        f"Generated {datetime.now().astimezone().isoformat(timespec='seconds')} from {sources} by "
         "`benchmarks/kfold_tables.py`; runs by `benchmarks/kfold.sh`.",
         "",
-        f"- {n_done} of {len(runs)} runs complete. Each cell: final evaluation return (deterministic policy, 5 episodes)"
+        f"- {n_done} of {n_runs} runs complete. Each cell: final evaluation return (deterministic policy, 5 episodes)"
         " after 1M steps, mean ± std (population std) over the seeds (n). Bold: the highest mean − std of the row (the"
         " paper's criterion), among cells with >= 2 seeds.",
         "- TRPO with 50,000 steps per iteration makes only 20 updates in 1M steps, and the evaluation at 1M steps runs"
         " during the last rollout, i.e. after 19 updates; TNPG (5,000 per iteration) makes 200.",
         "- Sampling: TRPO and TNPG collect each iteration's batch from 8 envs (8 x 6,250 and 8 x 625 steps;"
-        " `benchmarks/conf/kfold/`), KFoldPPO from 8 envs x its entry's n_steps.",
+        " `benchmarks/conf/kfold/`), KFoldPPO from 8 envs x 64 steps (the entry's 512 per update; the first PPO"
+        " grid used 8 x 512).",
         step_size_note(by_env, folder),
         "- Seed's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
         " episode lengths differ), at a budget the seed does not state: compare the K trends, not the values.",
@@ -317,10 +337,11 @@ def main(argv: list[str] | None = None) -> int:
     earlier = previous_sections(report)
     for table in TABLES:
         section = earlier.get(f"## {table.title}", [])
-        if finished_runs(table, by_env) < shown_runs(section):
+        table_runs = by_grid[table.grid or args.name]
+        if finished_runs(table, table_runs) < shown_runs(section):
             lines += kept_section(section)
         else:
-            lines += render_table(table, by_env, folder, args.out)
+            lines += render_table(table, table_runs, args.logs / (table.grid or args.name), args.out)
     args.out.mkdir(parents=True, exist_ok=True)
     report.write_text("\n".join(lines))
     print(f"wrote {args.out / f'{args.name}.md'} ({n_done} complete runs)")

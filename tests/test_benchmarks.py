@@ -184,10 +184,10 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     logs, out = tmp_path / "logs", tmp_path / "results"
 
     def finished_run(
-        label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = (), kls: tuple = ()
+        label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = (), kls: tuple = (), grid: str = "kfold"
     ) -> None:
         logged = [{"train/fold_fallback": float(f)} for f in fallbacks] + [{"train/kl_divergence_loss": kl} for kl in kls]
-        write_finished_run(logs / "kfold", label, env, seed, (0.0, final), record, sb3_stdout(logged))
+        write_finished_run(logs / grid, label, env, seed, (0.0, final), record, sb3_stdout(logged))
 
     finals = {"trpo_k1": (100.0, 300.0), "trpo_m2_k2": (190.0, 210.0), "trpo_m2_k4": (400.0, 0.0)}
     cpu = {"trpo_k1": 50.0, "trpo_m2_k2": 100.0, "trpo_m2_k4": 200.0}
@@ -200,9 +200,16 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
             finished_run(label, "Hopper-v5", seed, final, record, fallbacks[label], kls)
     finished_run("trpo_k1", "Walker2d-v5", 0, 50.0, {"wall_seconds": 10.0})  # one seed: no spread yet
     finished_run("trpo_m2_k2", "Walker2d-v5", 0, 20.0, {"wall_seconds": 30.0})
+    # KFoldPPO's table reads its own grid; the first PPO grid's runs (grid kfold) have a table of their own
+    finished_run("ppo_k1", "Hopper-v5", 0, 11.0, {"wall_seconds": 10.0}, grid="kfold_ppo")
+    finished_run("ppo_k1", "Hopper-v5", 0, 22.0, {"wall_seconds": 10.0})
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
+    ppo_tables = markdown.split("## Method 2 with KFoldPPO")[1:]
+    assert "our settings" in ppo_tables[0] and "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo_tables[0]
+    assert "8 envs x 512" in ppo_tables[1] and "| Hopper | 22.0 ± 0.0 (n=1) | — | — |" in ppo_tables[1]
+    assert (out / "kfold_ppo_m2_Hopper-v5.png").is_file() and (out / "kfold_ppo_m2_8x512_Hopper-v5.png").is_file()
     section = markdown.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
     rows = {
         line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")]
@@ -239,8 +246,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "| Hopper | 200.0 ± 100.0 (n=2) | — | — |" in method1 and kfold_tables.KEPT_NOTE not in method1
     npg = rebuilt.split("## Method 2 with TNPG")[1].split("\n## ")[0]
     assert "| Hopper | 7.0 ± 0.0 (n=1) | — | — |" in npg and kfold_tables.KEPT_NOTE not in npg
-    ppo = rebuilt.split("## Method 2 with KFoldPPO")[1]  # never had runs: an empty table, not a kept one
-    assert "| Hopper | — | — | — |" in ppo and kfold_tables.KEPT_NOTE not in ppo
+    ppo = rebuilt.split("## Method 2 with KFoldPPO")[1]
+    assert "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo and kfold_tables.KEPT_NOTE not in ppo
+    assert "| Walker | — | — | — |" in ppo  # no runs yet: an empty row
 
 
 @pytest.mark.parametrize(
