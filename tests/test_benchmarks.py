@@ -184,7 +184,14 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     logs, out = tmp_path / "logs", tmp_path / "results"
 
     def finished_run(
-        label: str, env: str, seed: int, final: float, record: dict, fallbacks: tuple = (), kls: tuple = (), grid: str = "kfold"
+        label: str,
+        env: str,
+        seed: int,
+        final: float,
+        record: dict,
+        fallbacks: tuple = (),
+        kls: tuple = (),
+        grid: str = "kfold",
     ) -> None:
         logged = [{"train/fold_fallback": float(f)} for f in fallbacks] + [{"train/kl_divergence_loss": kl} for kl in kls]
         write_finished_run(logs / grid, label, env, seed, (0.0, final), record, sb3_stdout(logged))
