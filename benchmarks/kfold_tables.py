@@ -48,7 +48,7 @@ class Table:
     @property
     def labels(self) -> dict[int, str]:
         """K -> run label of benchmarks/kfold.sh."""
-        return {k: f"{self.algo}_k1" if k == 1 else f"{self.key}_k{k}" for k in KS}
+        return {k: f"{self.algo}_k1" if k == 1 else f"{self.algo}_{self.method}_k{k}" for k in KS}
 
 
 # TRPO with K = 1 (no folds) is one column of both TRPO tables in the seed, as in our grid

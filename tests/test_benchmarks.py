@@ -210,12 +210,13 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     # KFoldPPO's table reads its own grid; the first PPO grid's runs (grid kfold) have a table of their own
     finished_run("ppo_k1", "Hopper-v5", 0, 11.0, {"wall_seconds": 10.0}, grid="kfold_ppo")
     finished_run("ppo_k1", "Hopper-v5", 0, 22.0, {"wall_seconds": 10.0})
+    finished_run("ppo_m2_k2", "Hopper-v5", 0, 33.0, {"wall_seconds": 20.0})
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
     ppo_tables = markdown.split("## Method 2 with KFoldPPO")[1:]
     assert "our settings" in ppo_tables[0] and "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo_tables[0]
-    assert "8 envs x 512" in ppo_tables[1] and "| Hopper | 22.0 ± 0.0 (n=1) | — | — |" in ppo_tables[1]
+    assert "8 envs x 512" in ppo_tables[1] and "| Hopper | 22.0 ± 0.0 (n=1) | 33.0 ± 0.0 (n=1) | — | 2.00x |" in ppo_tables[1]
     assert (out / "kfold_ppo_m2_Hopper-v5.png").is_file() and (out / "kfold_ppo_m2_8x512_Hopper-v5.png").is_file()
     section = markdown.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
     rows = {
