@@ -27,8 +27,9 @@ for table in $TABLES; do
     # trajectories. 8 envs x 64 steps keep the entry's 512 steps and gradient steps per update and give 8 pieces per
     # rollout, for every K alike (grid kfold_ppo).
     ppo) EXTRA="n_envs:8 n_steps:64" kfold_grid kfold_ppo ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
-    # The first KFoldPPO grid: 8 envs x 512 steps, 8 times the entry's data per update and 1/8 of its updates; Walker2d
-    # stalled near 700 where 8 x 64 reaches 4193 (seed 0, K = 1). Kept for the record (grid kfold, labels ppo_*).
+    # The first KFoldPPO grid: 8 envs x 512 steps, 8 times the entry's data per update and 1/8 of its updates, which the
+    # entry's hyperparameters were not tuned for. On Walker2d 7 of its 8 runs ended between 656 and 918 (K = 1 seed 2:
+    # 4703); 8 x 64's first run (K = 1 seed 0) reached 4193. Kept for the record (grid kfold, labels ppo_*).
     ppo_8x512) EXTRA="n_envs:8" kfold_grid kfold ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- $COMMON ;;
     *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo ppo_8x512)" >&2; exit 2 ;;
   esac
