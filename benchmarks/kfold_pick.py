@@ -103,15 +103,18 @@ def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> li
     """``key: <value in the runs> -> <value now>`` for each hyperparameter where a run's saved ``config.yml`` differs
     from the current entry of the file it trained from (keys set on the command line are the run's own)."""
     changes: set[str] = set()
+    entries: dict[str, dict] = {}  # file -> its entry for env, read once
     for summary in summaries.values():
         for run in summary.runs:
             conf_file = run.record.get("hyperparams_file")
             trained = read_zoo_yaml(experiment_dir(logs / run.spec.run_id, run.spec.algo), "config.yml")
             if not conf_file or not trained or not Path(conf_file).is_file():
                 continue
-            current = (yaml.safe_load(Path(conf_file).read_text()) or {}).get(env, {})
-            own = {param.split(":", 1)[0] for param in run.record.get("params", [])}
-            for key in sorted((set(trained) | set(current)) - own):
+            if conf_file not in entries:
+                entries[conf_file] = (yaml.safe_load(Path(conf_file).read_text()) or {}).get(env, {})
+            current = entries[conf_file]
+            own = {param_key(param) for param in run.record.get("params", [])}
+            for key in (set(trained) | set(current)) - own:
                 if trained.get(key) != current.get(key):
                     changes.add(f"`{key}`: {trained.get(key, 'unset')} -> {current.get(key, 'unset')}")
     return sorted(changes)
@@ -125,9 +128,14 @@ def relative_to_repo(path: str) -> str:
         return path
 
 
+def param_key(param: str) -> str:
+    """The hyperparameter that a ``--params`` item ``KEY:VALUE`` sets."""
+    return param.split(":", 1)[0]
+
+
 def overrides(record: dict) -> str:
     """A run's hyperparameter overrides other than the K-fold keywords that its label sets."""
-    return " ".join(param for param in record.get("params", []) if param.split(":", 1)[0] not in FOLD_KEYS)
+    return " ".join(param for param in record.get("params", []) if param_key(param) not in FOLD_KEYS)
 
 
 def main(argv: list[str] | None = None) -> int:

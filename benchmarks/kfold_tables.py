@@ -137,11 +137,6 @@ def seconds_ratio(summary: AlgoSummary | None, base: AlgoSummary | None) -> str:
     return f"{other / reference:.2f}x" if reference and other else "—"
 
 
-def time_ratio(summaries: dict[int, AlgoSummary | None], k: int) -> str:
-    """Mean CPU (or wall-clock) seconds of the K = k runs over those of the K = 1 runs."""
-    return seconds_ratio(summaries[k], summaries[1])
-
-
 def logged_values(runs: list[RunResult], logs: Path, key: str) -> list[float]:
     """Every value the SB3 logger printed for ``key`` in these runs' training logs."""
     values = []
@@ -218,7 +213,7 @@ def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int
 
 def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: Path, out: Path) -> list[str]:
     """The markdown of one table: ours beside the seed's, cost ratios, the verdict and the learning curves."""
-    header = ["Task", *(f"K = {k} (ours)" for k in KS), "K = 2 / K = 1 CPU time", "K = 4 / K = 1 CPU time"]
+    header = ["Task", *(f"K = {k} (ours)" for k in KS), *(f"K = {k} / K = 1 CPU time" for k in KS[1:])]
     if table.seed:
         header += [f"K = {k} (seed)" for k in KS]
     lines = [f"## {table.title}", "", "| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
@@ -237,7 +232,11 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
             summary = summaries[k]
             runs += summary.runs if summary else []
         ours = [f"{fmt_mean_std(finals[k])} (n={len(finals[k])})" if len(finals[k]) else "—" for k in KS]
-        row = [task, *bold_best(ours, [lower[task][k] for k in KS]), time_ratio(summaries, 2), time_ratio(summaries, 4)]
+        row = [
+            task,
+            *bold_best(ours, [lower[task][k] for k in KS]),
+            *(seconds_ratio(summaries[k], summaries[1]) for k in KS[1:]),
+        ]
         if table.seed:
             seed_cells = [f"{m:.1f} ± {s:.1f}" for m, s in table.seed[task]]
             row += bold_best(seed_cells, [m - s for m, s in table.seed[task]])
