@@ -125,6 +125,22 @@ def experiment_dir(folder: Path, algo: str) -> Path | None:
     return max(candidates, key=lambda path: path.stat().st_mtime) if candidates else None
 
 
+def in_this_checkout(path: str, record: dict[str, Any], folder: Path) -> Path:
+    """A path that the run in ``folder`` recorded (absolute, in the checkout where it ran), in this checkout.
+
+    The runner records its run folder as the zoo's ``-f``; that folder and ``folder`` end alike, and a recorded path
+    under the recorded folder's head maps to the same place under ``folder``'s. Other paths are returned as they are.
+    """
+    argv = record.get("argv") or []
+    recorded = Path(argv[argv.index("-f") + 1]) if "-f" in argv[:-1] else None
+    here = folder.resolve()
+    while recorded is not None and recorded.name and recorded.name == here.name:
+        recorded, here = recorded.parent, here.parent
+    if recorded is not None and Path(path).is_relative_to(recorded):
+        return here / Path(path).relative_to(recorded)
+    return Path(path)
+
+
 def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
     """``(timesteps, mean return per evaluation)`` from ``evaluations.npz`` (empty arrays when absent)."""
     empty = (np.zeros(0, dtype=np.int64), np.zeros(0))

@@ -24,9 +24,9 @@ import sys
 from pathlib import Path
 
 import yaml
-from grid import experiment_dir, read_zoo_yaml
+from grid import experiment_dir, in_this_checkout, read_zoo_yaml
 from kfold_tables import fallback_rate, lower_bound, seconds_ratio
-from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
+from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
 
 LABEL = re.compile(r"^(?P<algo>[a-z]+)_(?:k1|m(?P<method>[12])_k(?P<k>\d+))$")
 METHODS = {"1": "parameters", "2": "gradient"}
@@ -60,7 +60,7 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     scored = bounds(summaries)
     chosen = pick(scored)
     base = f"{algo}_k1"
-    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries)}.", ""]
+    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries, logs)}.", ""]
     extra = sorted({overrides(run.record) for summary in summaries.values() for run in summary.runs} - {""})
     if extra:
         lines += [f"Overrides of the entry: {'; '.join(f'`{o}`' for o in extra)}.", ""]
@@ -93,26 +93,32 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     return [*lines, ""]
 
 
-def hyperparameter_files(summaries: dict[str, AlgoSummary]) -> str:
-    """The hyperparameter files that these runs trained from (as the runner recorded them), relative to the repo."""
-    files = {run.record.get("hyperparams_file") or "rl-zoo3 default" for s in summaries.values() for run in s.runs}
-    return ", ".join(f"`{relative_to_repo(name)}`" for name in sorted(files))
+def hyperparameter_files(summaries: dict[str, AlgoSummary], logs: Path) -> str:
+    """The hyperparameter files that these runs trained from, relative to the repo."""
+    files = {conf_file(run, logs) for s in summaries.values() for run in s.runs}
+    return ", ".join(f"`{relative_to_repo(path) if path else 'rl-zoo3 default'}`" for path in sorted(files, key=str))
+
+
+def conf_file(run: RunResult, logs: Path) -> Path | None:
+    """The hyperparameter file that ``run`` trained from, in this checkout (None: the zoo's default)."""
+    recorded = run.record.get("hyperparams_file")
+    return in_this_checkout(recorded, run.record, logs / run.spec.run_id) if recorded else None
 
 
 def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> list[str]:
     """``key: <value in the runs> -> <value now>`` for each hyperparameter where a run's saved ``config.yml`` differs
     from the current entry of the file it trained from (keys set on the command line are the run's own)."""
     changes: set[str] = set()
-    entries: dict[str, dict] = {}  # file -> its entry for env, read once
+    entries: dict[Path, dict] = {}  # file -> its entry for env, read once
     for summary in summaries.values():
         for run in summary.runs:
-            conf_file = run.record.get("hyperparams_file")
+            path = conf_file(run, logs)
             trained = read_zoo_yaml(experiment_dir(logs / run.spec.run_id, run.spec.algo), "config.yml")
-            if not conf_file or not trained or not Path(conf_file).is_file():
+            if path is None or not trained or not path.is_file():
                 continue
-            if conf_file not in entries:
-                entries[conf_file] = (yaml.safe_load(Path(conf_file).read_text()) or {}).get(env, {})
-            current = entries[conf_file]
+            if path not in entries:
+                entries[path] = (yaml.safe_load(path.read_text()) or {}).get(env, {})
+            current = entries[path]
             own = {param_key(param) for param in run.record.get("params", [])}
             for key in (set(trained) | set(current)) - own:
                 if trained.get(key) != current.get(key):
@@ -120,12 +126,12 @@ def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> li
     return sorted(changes)
 
 
-def relative_to_repo(path: str) -> str:
+def relative_to_repo(path: Path) -> str:
     """``path`` relative to the repository, when it lies inside it."""
     try:
-        return str(Path(path).resolve().relative_to(REPO))
+        return str(path.resolve().relative_to(REPO))
     except ValueError:
-        return path
+        return str(path)
 
 
 def param_key(param: str) -> str:

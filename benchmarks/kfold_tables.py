@@ -29,6 +29,7 @@ from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run
 from sb3_pgx.plotting import plot_learning_curves
 
 KS = (1, 2, 4)
+SEEDS = (0, 1, 2)  # benchmarks/kfold.sh's
 TASKS = {"Walker": "Walker2d-v5", "Hopper": "Hopper-v5", "Cheetah": "HalfCheetah-v5"}
 
 
@@ -263,6 +264,17 @@ def finished_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> in
     return sum(len(summary.finals()) for summary in summaries if summary)
 
 
+def planned_runs(default_grid: str) -> set[tuple[str, grid.RunSpec]]:
+    """(grid, run) of every cell the tables plan: K x task x seed each (TRPO's K = 1 runs serve both its tables)."""
+    return {
+        (table.grid or default_grid, grid.RunSpec(label, env, seed))
+        for table in TABLES
+        for label in table.labels.values()
+        for env in TASKS.values()
+        for seed in SEEDS
+    }
+
+
 def shown_runs(section: list[str]) -> int:
     """The runs an earlier report's section counts in its cells (``(n=3)``)."""
     return sum(int(n) for n in re.findall(r"\(n=(\d+)\)", "\n".join(section)))
@@ -308,8 +320,9 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     by_grid = {name: summarize(grid_runs, reference="") for name, grid_runs in runs.items()}
     by_env = by_grid[args.name]
-    n_done = sum(run.complete for grid_runs in runs.values() for run in grid_runs)
-    n_runs = sum(len(grid_runs) for grid_runs in runs.values())
+    complete = {(name, run.spec) for name, grid_runs in runs.items() for run in grid_runs if run.complete}
+    planned = planned_runs(args.name)
+    n_done, n_runs = len(planned & complete), len(planned)
     sources = ", ".join(f"`{args.logs / name}`" for name in names)
     lines = [
         "# K-fold baselines: seed 002's tables rebuilt",
@@ -317,9 +330,9 @@ def main(argv: list[str] | None = None) -> int:
         f"Generated {datetime.now().astimezone().isoformat(timespec='seconds')} from {sources} by "
         "`benchmarks/kfold_tables.py`; runs by `benchmarks/kfold.sh`.",
         "",
-        f"- {n_done} of {n_runs} runs complete. Each cell: final evaluation return (deterministic policy, 5 episodes)"
-        " after 1M steps, mean ± std (population std) over the seeds (n). Bold: the highest mean − std of the row (the"
-        " paper's criterion), among cells with >= 2 seeds.",
+        f"- {n_done} of the tables' {n_runs} runs complete (K x task x 3 seeds each). Each cell: final evaluation"
+        " return (deterministic policy, 5 episodes) after 1M steps, mean ± std (population std) over the seeds (n)."
+        " Bold: the highest mean − std of the row (the paper's criterion), among cells with >= 2 seeds.",
         "- TRPO with 50,000 steps per iteration makes only 20 updates in 1M steps, and the evaluation at 1M steps runs"
         " during the last rollout, i.e. after 19 updates; TNPG (5,000 per iteration) makes 200.",
         "- Sampling: TRPO and TNPG collect each iteration's batch from 8 envs (8 x 6,250 and 8 x 625 steps;"

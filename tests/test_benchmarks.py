@@ -211,9 +211,12 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     finished_run("ppo_k1", "Hopper-v5", 0, 11.0, {"wall_seconds": 10.0}, grid="kfold_ppo")
     finished_run("ppo_k1", "Hopper-v5", 0, 22.0, {"wall_seconds": 10.0})
     finished_run("ppo_m2_k2", "Hopper-v5", 0, 33.0, {"wall_seconds": 20.0})
+    finished_run("trpo_m2_k8", "Hopper-v5", 0, 1.0, {"wall_seconds": 10.0})  # a K outside the tables: not counted
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
+    # 4 tables + the first PPO grid's, 27 runs each, less the TRPO K = 1 runs both TRPO tables show: 126
+    assert "- 11 of the tables' 126 runs complete" in markdown
     ppo_tables = markdown.split("## Method 2 with KFoldPPO")[1:]
     assert "our settings" in ppo_tables[0] and "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo_tables[0]
     assert "8 envs x 512" in ppo_tables[1] and "| Hopper | 22.0 ± 0.0 (n=1) | 33.0 ± 0.0 (n=1) | — | 2.00x |" in ppo_tables[1]
@@ -327,9 +330,11 @@ def test_kfold_pick_names_entry_changes_since_the_runs(tmp_path: Path) -> None:
     folder = tmp_path / "logs" / "kfold_check"
     conf = tmp_path / "ppo_kfold.yml"
     conf.write_text(yaml.safe_dump({"CartPole-v1": {"n_envs": 8, "baseline_net_arch": [64, 64], "n_folds": 2}}))
-    record = {"hyperparams_file": str(conf), "params": ["n_folds:1"]}
-    write_finished_run(folder, "ppo_k1", "CartPole-v1", 0, (1.0, 2.0, 3.0), record)
-    write_finished_run(folder, "ppo_k1", "CartPole-v1", 1, (1.0, 2.0, 3.0), record)
+    for seed in (0, 1):  # recorded in another checkout: its paths are read from this one
+        elsewhere = f"/elsewhere/checkout/logs/kfold_check/ppo_k1_CartPole-v1_s{seed}"
+        record = {"hyperparams_file": "/elsewhere/checkout/ppo_kfold.yml", "params": ["n_folds:1"]}
+        record["argv"] = ["python", "-m", "sb3_pgx", "train", "-f", elsewhere, "--conf-file", record["hyperparams_file"]]
+        write_finished_run(folder, "ppo_k1", "CartPole-v1", seed, (1.0, 2.0, 3.0), record)
     saved = {"n_envs": 8, "baseline_net_arch": [32, 32], "n_folds": 1, "n_baseline_epochs": 10}  # as trained
     kfold_pick = benchmark_module("kfold_pick")
     runs = [kfold_pick.load_run(folder, spec) for spec in kfold_pick.discover_runs(folder)]
@@ -344,3 +349,16 @@ def test_kfold_pick_names_entry_changes_since_the_runs(tmp_path: Path) -> None:
         "`baseline_net_arch`: [32, 32] -> [64, 64]",
         "`n_baseline_epochs`: 10 -> unset",
     ]
+
+
+def test_recorded_paths_map_into_this_checkout(tmp_path: Path) -> None:
+    """grid.in_this_checkout: a path a run recorded in the checkout it ran in is read from the same place here."""
+    grid = benchmark_module("grid")
+    folder = tmp_path / "main" / "benchmarks" / "logs" / "kfold" / "ppo_k1_Hopper-v5_s0"
+    record = {"argv": ["python", "-f", "/work/main/benchmarks/logs/kfold/ppo_k1_Hopper-v5_s0", "-n", "10"]}
+    here = tmp_path / "main" / "hyperparams" / "ppo_kfold.yml"
+    assert grid.in_this_checkout("/work/main/hyperparams/ppo_kfold.yml", record, folder) == here
+    assert grid.in_this_checkout("/opt/other.yml", record, folder) == Path("/opt/other.yml")  # outside the checkout
+    assert grid.in_this_checkout("/work/x.yml", {"argv": ["python", "-f"]}, folder) == Path("/work/x.yml")  # no -f
+    same = {"argv": ["python", "-f", str(folder)]}  # recorded here: unchanged
+    assert grid.in_this_checkout(str(here), same, folder) == here
