@@ -5,7 +5,9 @@
 # Grid `kfold`, filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2, TRPO
 # Method 1 (its K = 1 runs are TRPO Method 2's); KFoldPPO has its own grid (`kfold_ppo`). Resumable: finished runs are
 # skipped; a failed run does not stop the later tables (the script exits non-zero at the end).
-# TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1".
+# TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1"; ENVS
+# and SEEDS narrow a session to some tasks or seeds (e.g. ENVS="Walker2d-v5 HalfCheetah-v5": the PPO Hopper cells
+# cannot test the claim, see README).
 # To stop after the runs in flight: touch benchmarks/logs/<grid>/STOP (remove it to resume).
 # Then: python benchmarks/kfold_tables.py   (tables beside the seed's numbers, wall-clock ratios, curves)
 set -e
@@ -14,7 +16,7 @@ source benchmarks/kfold_grid.sh
 JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-"0 1 2"}
 TABLES=${TABLES:-"trpo_m2 npg_m2 trpo_m1 ppo"}
-ENVS="Walker2d-v5 Hopper-v5 HalfCheetah-v5"
+ENVS=${ENVS:-"Walker2d-v5 Hopper-v5 HalfCheetah-v5"}
 COMMON="--envs $ENVS --seeds $SEEDS --n-timesteps 1000000 --eval-freq 50000 --eval-episodes 5 --jobs $JOBS --threads 1 --status-every 900"
 
 status=0
