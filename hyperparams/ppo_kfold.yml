@@ -3,8 +3,11 @@
 # Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
-#   Tuned: CartPole-v1, Pendulum-v1. Not tuned yet: LunarLander-v3 and the MuJoCo tasks (K = 2, Method 2, the seed's
-#   32-32 baseline until their grids have run).
+#   Tuned: CartPole-v1, Pendulum-v1, Walker2d-v5. Not tuned yet: LunarLander-v3, Hopper-v5, HalfCheetah-v5 (K = 2,
+#   Method 2, the seed's 32-32 baseline until their grids have run).
+# MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (benchmarks/kfold.sh, grid kfold_ppo,
+#   1M steps, 3 seeds, 8 envs x 64 steps: the zoo entry's 512 steps per update in 8 trajectory pieces; the tuned entries
+#   take n_envs 8 and n_steps 64 with it).
 # CartPole-v1: with the seed's 32-32 critic (10 epochs) every K > 1 was below K = 1 (500.0 +- 0.0): K = 2 428.8 +- 52.6,
 #   K = 4 302.6 +- 136.3, Method 1 K = 2 352.2 +- 112.9. With the policy's 64-64 value architecture and 20 epochs
 #   (grid kfold_check_critic) K = 2 and K = 4 reach 500.0 +- 0.0 like K = 1; K = 2 is the cheaper (CPU time 1.6x K = 1, K = 4 2.7x).
@@ -77,13 +80,17 @@ Hopper-v5:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# Walker2d-v5: every K > 1 was below K = 1 (last-3-evaluation mean 3942.2 +- 129.0, mean - std 3813.2): Method 2
+#   K = 4 3248.5 +- 412.4 (2836.1), K = 2 2382.3 +- 608.3 (1774.0); CPU time 1.16x / 1.04x K = 1's. The fold critics
+#   are the seed's 32-32 (10 epochs) while K = 1 uses the policy's 64-64 value head (20 epochs); on CartPole-v1 K > 1
+#   fell behind with that critic and matched K = 1 with the value head's size and epochs (above). Not yet measured here.
 Walker2d-v5:
   normalize: true
-  n_envs: 1
+  n_envs: 8
   policy: MlpPolicy
   n_timesteps: 1000000.0
   batch_size: 32
-  n_steps: 512
+  n_steps: 64
   gamma: 0.99
   learning_rate: 5.05041e-05
   ent_coef: 0.000585045
@@ -92,7 +99,7 @@ Walker2d-v5:
   gae_lambda: 0.95
   max_grad_norm: 1
   vf_coef: 0.871923
-  n_folds: 2
+  n_folds: 4
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
