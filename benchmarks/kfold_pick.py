@@ -24,9 +24,9 @@ import sys
 from pathlib import Path
 
 import yaml
-from grid import experiment_dir, in_this_checkout, read_zoo_yaml
+from grid import experiment_dir, read_zoo_yaml
 from kfold_tables import fallback_rate, lower_bound, seconds_ratio
-from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
+from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
 
 LABEL = re.compile(r"^(?P<algo>[a-z]+)_(?:k1|m(?P<method>[12])_k(?P<k>\d+))$")
 METHODS = {"1": "parameters", "2": "gradient"}
@@ -60,7 +60,7 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     scored = bounds(summaries)
     chosen = pick(scored)
     base = f"{algo}_k1"
-    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries, logs)}.", ""]
+    lines = [f"### {algo} on {env}", "", f"Hyperparameters: {hyperparameter_files(summaries)}.", ""]
     extra = sorted({overrides(run.record) for summary in summaries.values() for run in summary.runs} - {""})
     if extra:
         lines += [f"Overrides of the entry: {'; '.join(f'`{o}`' for o in extra)}.", ""]
@@ -93,16 +93,10 @@ def table(env: str, algo: str, summaries: dict[str, AlgoSummary], logs: Path) ->
     return [*lines, ""]
 
 
-def hyperparameter_files(summaries: dict[str, AlgoSummary], logs: Path) -> str:
+def hyperparameter_files(summaries: dict[str, AlgoSummary]) -> str:
     """The hyperparameter files that these runs trained from, relative to the repo."""
-    files = {conf_file(run, logs) for s in summaries.values() for run in s.runs}
+    files = {run.hyperparams_file for s in summaries.values() for run in s.runs}
     return ", ".join(f"`{relative_to_repo(path) if path else 'rl-zoo3 default'}`" for path in sorted(files, key=str))
-
-
-def conf_file(run: RunResult, logs: Path) -> Path | None:
-    """The hyperparameter file that ``run`` trained from, in this checkout (None: the zoo's default)."""
-    recorded = run.record.get("hyperparams_file")
-    return in_this_checkout(recorded, run.record, logs / run.spec.run_id) if recorded else None
 
 
 def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> list[str]:
@@ -112,7 +106,7 @@ def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> li
     entries: dict[Path, dict] = {}  # file -> its entry for env, read once
     for summary in summaries.values():
         for run in summary.runs:
-            path = conf_file(run, logs)
+            path = run.hyperparams_file
             trained = read_zoo_yaml(experiment_dir(logs / run.spec.run_id, run.spec.algo), "config.yml")
             if path is None or not trained or not path.is_file():
                 continue

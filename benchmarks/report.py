@@ -61,6 +61,7 @@ class RunResult:
     record: dict[str, Any]  # done.json, else failed.json, else run.json (empty when missing)
     timesteps: np.ndarray
     returns: np.ndarray
+    hyperparams_file: Path | None = None  # the file it trained from, in this checkout (None: the zoo's default)
 
     @property
     def complete(self) -> bool:
@@ -171,7 +172,9 @@ def load_run(folder: Path, spec: RunSpec) -> RunResult:
         if record:
             break
     timesteps, returns = grid.load_evaluations(grid.experiment_dir(run_folder, spec.algo))
-    return RunResult(spec=spec, status=status, record=record, timesteps=timesteps, returns=returns)
+    recorded = record.get("hyperparams_file")
+    conf_file = grid.in_this_checkout(recorded, record, run_folder) if recorded else None
+    return RunResult(spec, status, record, timesteps, returns, conf_file)
 
 
 def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:
@@ -297,7 +300,7 @@ def describe_budget(runs: list[RunResult]) -> list[str]:
         f"- Evaluation: every {values('effective_eval_freq')} steps (`--eval-freq {values('eval_freq')}`), "
         f"{values('eval_episodes')} episodes, deterministic actions (rl-zoo3's EvalCallback).",
     ]
-    files = sorted({f"{r.spec.algo}: `{r.record.get('hyperparams_file') or 'rl-zoo3 default'}`" for r in done})
+    files = sorted({f"{r.spec.algo}: `{r.hyperparams_file or 'rl-zoo3 default'}`" for r in done})
     if files:
         lines.append(f"- Hyperparameter files: {'; '.join(files)}.")
     started = sorted(record["started_at"] for record in records if record.get("started_at"))
