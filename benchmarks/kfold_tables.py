@@ -41,6 +41,7 @@ class Table:
     seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (seed 002)
     grid: str | None = None  # the grid holding its runs; None: the one named on the command line (kfold)
     tag: str = ""  # tells two tables of the same algorithm and method apart (file names of the curves)
+    k1_grid: str | None = None  # the grid of its K = 1 runs when they are another table's (default: grid's)
 
     @property
     def key(self) -> str:
@@ -92,6 +93,16 @@ TABLES = (
         "Method 2 with KFoldPPO and our settings (hyperparams/ppo_kfold.yml, 8 envs x 64 steps; not in the seed)",
         None,
         grid="kfold_ppo",
+    ),
+    Table(
+        "ppo",
+        "m2",
+        "Method 2 with KFoldPPO, fold critics trained like the value head (its layers, epochs, learning rate and"
+        " minibatch size; 8 envs x 64 steps; K = 1: the runs above)",
+        None,
+        grid="kfold_ppo_critic",
+        tag="critic",
+        k1_grid="kfold_ppo",
     ),
     Table(
         "ppo",
@@ -264,15 +275,32 @@ def finished_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> in
     return sum(len(summary.finals()) for summary in summaries if summary)
 
 
+def table_grid(table: Table, k: int, default_grid: str) -> str:
+    """The grid holding a table's runs with K = ``k``."""
+    return (table.k1_grid if k == 1 else None) or table.grid or default_grid
+
+
 def planned_runs(default_grid: str) -> set[tuple[str, grid.RunSpec]]:
-    """(grid, run) of every cell the tables plan: K x task x seed each (TRPO's K = 1 runs serve both its tables)."""
+    """(grid, run) of every cell the tables plan: K x task x seed each (K = 1 runs may serve two tables)."""
     return {
-        (table.grid or default_grid, grid.RunSpec(label, env, seed))
+        (table_grid(table, k, default_grid), grid.RunSpec(label, env, seed))
         for table in TABLES
-        for label in table.labels.values()
+        for k, label in table.labels.items()
         for env in TASKS.values()
         for seed in SEEDS
     }
+
+
+def table_summaries(
+    table: Table, by_grid: dict[str, dict[str, dict[str, AlgoSummary]]], default_grid: str
+) -> dict[str, dict[str, AlgoSummary]]:
+    """Task -> label -> summary of the runs a table shows, each K from its own grid."""
+    merged: dict[str, dict[str, AlgoSummary]] = {}
+    for k, label in table.labels.items():
+        for env, summaries in by_grid[table_grid(table, k, default_grid)].items():
+            if label in summaries:
+                merged.setdefault(env, {})[label] = summaries[label]
+    return merged
 
 
 def shown_runs(section: list[str]) -> int:
@@ -313,7 +341,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     folder = args.logs / args.name
-    names = list(dict.fromkeys([args.name, *(table.grid for table in TABLES if table.grid)]))
+    names = list(dict.fromkeys([args.name, *(name for table in TABLES for name in (table.grid, table.k1_grid) if name)]))
     runs = {name: [load_run(args.logs / name, spec) for spec in discover_runs(args.logs / name)] for name in names}
     if not runs[args.name]:
         print(f"no runs found in {folder}")
@@ -349,7 +377,7 @@ def main(argv: list[str] | None = None) -> int:
     earlier = previous_sections(report)
     for table in TABLES:
         section = earlier.get(f"## {table.title}", [])
-        table_runs = by_grid[table.grid or args.name]
+        table_runs = table_summaries(table, by_grid, args.name)
         if finished_runs(table, table_runs) < shown_runs(section):
             lines += kept_section(section)
         else:

@@ -209,18 +209,25 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     finished_run("trpo_m2_k2", "Walker2d-v5", 0, 20.0, {"wall_seconds": 30.0})
     # KFoldPPO's table reads its own grid; the first PPO grid's runs (grid kfold) have a table of their own
     finished_run("ppo_k1", "Hopper-v5", 0, 11.0, {"wall_seconds": 10.0}, grid="kfold_ppo")
+    # the critic-matched PPO table has only K > 1 runs of its own: its K = 1 column is kfold_ppo's
+    finished_run("ppo_m2_k4", "Hopper-v5", 0, 44.0, {"wall_seconds": 40.0}, grid="kfold_ppo_critic")
+    finished_run("ppo_k1", "Hopper-v5", 1, 55.0, {"wall_seconds": 10.0}, grid="kfold_ppo_critic")  # not shown
     finished_run("ppo_k1", "Hopper-v5", 0, 22.0, {"wall_seconds": 10.0})
     finished_run("ppo_m2_k2", "Hopper-v5", 0, 33.0, {"wall_seconds": 20.0})
     finished_run("trpo_m2_k8", "Hopper-v5", 0, 1.0, {"wall_seconds": 10.0})  # a K outside the tables: not counted
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
-    # 4 tables + the first PPO grid's, 27 runs each, less the TRPO K = 1 runs both TRPO tables show: 126
-    assert "- 11 of the tables' 126 runs complete" in markdown
+    # 4 tables + the first PPO grid's, 27 runs each, + the critic-matched PPO table's 18, less the K = 1 runs that two
+    # tables show (TRPO's 9, PPO's 9): 144
+    assert "- 12 of the tables' 144 runs complete" in markdown
     ppo_tables = markdown.split("## Method 2 with KFoldPPO")[1:]
     assert "our settings" in ppo_tables[0] and "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo_tables[0]
-    assert "8 envs x 512" in ppo_tables[1] and "| Hopper | 22.0 ± 0.0 (n=1) | 33.0 ± 0.0 (n=1) | — | 2.00x |" in ppo_tables[1]
-    assert (out / "kfold_ppo_m2_Hopper-v5.png").is_file() and (out / "kfold_ppo_m2_8x512_Hopper-v5.png").is_file()
+    assert "like the value head" in ppo_tables[1]
+    assert "| Hopper | 11.0 ± 0.0 (n=1) | — | 44.0 ± 0.0 (n=1) | — | 4.00x |" in ppo_tables[1]
+    assert "8 envs x 512" in ppo_tables[2] and "| Hopper | 22.0 ± 0.0 (n=1) | 33.0 ± 0.0 (n=1) | — | 2.00x |" in ppo_tables[2]
+    for key in ("ppo_m2", "ppo_m2_critic", "ppo_m2_8x512"):
+        assert (out / f"kfold_{key}_Hopper-v5.png").is_file()
     section = markdown.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
     rows = {
         line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")]
