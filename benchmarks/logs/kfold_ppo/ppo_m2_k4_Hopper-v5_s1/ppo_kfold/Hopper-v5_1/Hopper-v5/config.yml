@@ -1,0 +1,41 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 32
+      - 32
+  - - batch_size
+    - 32
+  - - clip_range
+    - 0.2
+  - - ent_coef
+    - 0.00229519
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 0.99
+  - - gamma
+    - 0.999
+  - - learning_rate
+    - 9.80828e-05
+  - - max_grad_norm
+    - 0.7
+  - - n_baseline_epochs
+    - 10
+  - - n_envs
+    - 8
+  - - n_epochs
+    - 5
+  - - n_folds
+    - 4
+  - - n_steps
+    - 64
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+  - - policy_kwargs
+    - dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256,
+      256], vf=[256, 256]) )
+  - - vf_coef
+    - 0.835671
