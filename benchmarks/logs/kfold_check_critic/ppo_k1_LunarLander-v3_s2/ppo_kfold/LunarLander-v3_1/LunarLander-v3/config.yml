@@ -1,0 +1,32 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_batch_size
+    - 64
+  - - baseline_learning_rate
+    - 0.0003
+  - - baseline_net_arch
+    - - 64
+      - 64
+  - - batch_size
+    - 64
+  - - ent_coef
+    - 0.01
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 0.98
+  - - gamma
+    - 0.999
+  - - n_baseline_epochs
+    - 4
+  - - n_envs
+    - 16
+  - - n_epochs
+    - 4
+  - - n_folds
+    - 1
+  - - n_steps
+    - 1024
+  - - n_timesteps
+    - 1000000.0
+  - - policy
+    - MlpPolicy
