@@ -3,8 +3,7 @@
 # Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
-#   Tuned: CartPole-v1, Pendulum-v1, Walker2d-v5. Not tuned yet: LunarLander-v3, Hopper-v5, HalfCheetah-v5 (K = 2,
-#   Method 2, the seed's 32-32 baseline until their grids have run).
+#   Tuned: all six (CartPole-v1, Pendulum-v1, LunarLander-v3, Hopper-v5, Walker2d-v5, HalfCheetah-v5).
 # MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (benchmarks/kfold.sh, grid kfold_ppo,
 #   1M steps, 3 seeds, 8 envs x 64 steps: the zoo entry's 512 steps per update in 8 trajectory pieces; the tuned entries
 #   take n_envs 8 and n_steps 64 with it).
@@ -46,6 +45,9 @@ Pendulum-v1:
   fold_aggregation: parameters
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# LunarLander-v3: fold critics trained like the value head (64-64, 4 epochs, learning rate 3e-4, minibatch 64; grid
+#   kfold_check_critic). Every K > 1 was below K = 1 (264.7 +- 1.2, mean - std 263.5): Method 2 K = 2 215.7 +- 30.0
+#   (185.7), K = 4 183.8 +- 3.7 (180.1). CPU time 1.22x / 1.53x K = 1's.
 LunarLander-v3:
   n_envs: 16
   n_timesteps: 1000000.0
@@ -58,15 +60,21 @@ LunarLander-v3:
   ent_coef: 0.01
   n_folds: 2
   fold_aggregation: gradient
-  baseline_net_arch: [32, 32]
-  n_baseline_epochs: 10
+  baseline_net_arch: [64, 64]
+  n_baseline_epochs: 4
+  baseline_learning_rate: 0.0003
+  baseline_batch_size: 64
+# Hopper-v5: Method 2 with K = 2 905.7 +- 68.6 (mean - std 837.1), above K = 1 902.5 +- 126.2 (776.3); K = 4
+#   905.0 +- 73.5 (831.4). CPU time 1.05x K = 1's. Each run's best evaluation was 987-1067 (1,000-step episodes at
+#   the healthy reward: standing, not hopping; the zoo's PPO entry does the same, rl-baselines3-zoo#376), so K changed
+#   how often a run fell, not how far it hopped.
 Hopper-v5:
   normalize: true
-  n_envs: 1
+  n_envs: 8
   policy: MlpPolicy
   n_timesteps: 1000000.0
   batch_size: 32
-  n_steps: 512
+  n_steps: 64
   gamma: 0.999
   learning_rate: 9.80828e-05
   ent_coef: 0.00229519
@@ -103,13 +111,16 @@ Walker2d-v5:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# HalfCheetah-v5: every K > 1 was below K = 1 (6111.5 +- 883.2, mean - std 5228.3): Method 2 K = 4 5319.7 +- 374.7
+#   (4945.0), K = 2 5172.0 +- 886.7 (4285.2); CPU time 1.25x / 1.07x K = 1's. On the final evaluation alone K = 4's
+#   mean - std (5250) equals K = 1's (5245). Fold critics as on Walker2d (the seed's 32-32, 10 epochs).
 HalfCheetah-v5:
   normalize: true
-  n_envs: 1
+  n_envs: 8
   policy: MlpPolicy
   n_timesteps: 1000000.0
   batch_size: 64
-  n_steps: 512
+  n_steps: 64
   gamma: 0.98
   learning_rate: 2.0633e-05
   ent_coef: 0.000401762
@@ -119,7 +130,7 @@ HalfCheetah-v5:
   max_grad_norm: 0.8
   vf_coef: 0.58096
   policy_kwargs: dict( log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]) )
-  n_folds: 2
+  n_folds: 4
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
