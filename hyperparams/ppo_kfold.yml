@@ -1,7 +1,8 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldPPO (key: ppo_kfold).
 # rl-zoo3's tuned PPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus the K-fold keywords.
-# Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
-# the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
+# Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 (and K = 2 with Method 1 on
+# CartPole-v1 and Pendulum-v1), 3 seeds at the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of
+# each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six (CartPole-v1, Pendulum-v1, LunarLander-v3, Hopper-v5, Walker2d-v5, HalfCheetah-v5).
 # MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (benchmarks/kfold.sh, grid kfold_ppo,
