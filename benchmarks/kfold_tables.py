@@ -341,7 +341,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     folder = args.logs / args.name
-    names = list(dict.fromkeys([args.name, *(name for table in TABLES for name in (table.grid, table.k1_grid) if name)]))
+    names = list(dict.fromkeys([args.name, *(table_grid(table, k, args.name) for table in TABLES for k in KS)]))
     runs = {name: [load_run(args.logs / name, spec) for spec in discover_runs(args.logs / name)] for name in names}
     if not runs[args.name]:
         print(f"no runs found in {folder}")

@@ -174,7 +174,7 @@ def load_run(folder: Path, spec: RunSpec) -> RunResult:
     timesteps, returns = grid.load_evaluations(grid.experiment_dir(run_folder, spec.algo))
     recorded = record.get("hyperparams_file")
     conf_file = grid.in_this_checkout(recorded, record, run_folder) if recorded else None
-    return RunResult(spec, status, record, timesteps, returns, conf_file)
+    return RunResult(spec=spec, status=status, record=record, timesteps=timesteps, returns=returns, hyperparams_file=conf_file)
 
 
 def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:

@@ -92,7 +92,9 @@ Hopper-v5:
 # Walker2d-v5: every K > 1 was below K = 1 (last-3-evaluation mean 3942.2 +- 129.0, mean - std 3813.2): Method 2
 #   K = 4 3248.5 +- 412.4 (2836.1), K = 2 2382.3 +- 608.3 (1774.0); CPU time 1.16x / 1.04x K = 1's. The fold critics
 #   are the seed's 32-32 (10 epochs) while K = 1 uses the policy's 64-64 value head (20 epochs); on CartPole-v1 K > 1
-#   fell behind with that critic and matched K = 1 with the value head's size and epochs (above). Not yet measured here.
+#   fell behind with that critic and matched K = 1 with the value head's size and epochs (above). Here, fold critics
+#   trained like the value head (grid kfold_ppo_critic, 3 of 6 runs so far) ended lower still: K = 2 2415.4 / 1858.0
+#   (seeds 0 / 1), K = 4 623.8 (seed 0), against K = 1's 4193-4435 (final evaluations).
 Walker2d-v5:
   normalize: true
   n_envs: 8
