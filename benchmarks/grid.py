@@ -35,6 +35,7 @@ DONE_FILE = "done.json"
 FAILED_FILE = "failed.json"
 LOG_FILE = "train.log"
 LOG_ARCHIVE = "train.log.gz"
+REPO = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True, order=True)
@@ -139,6 +140,23 @@ def in_this_checkout(path: str, record: dict[str, Any], folder: Path) -> Path:
     if recorded is not None and Path(path).is_relative_to(recorded):
         return here / Path(path).relative_to(recorded)
     return Path(path)
+
+
+def relative_to_repo(path: Path | str) -> str:
+    """``path`` relative to the repository when it lies inside it: reports name no machine-specific paths."""
+    try:
+        return str(Path(path).resolve().relative_to(REPO))
+    except ValueError:
+        return str(path)
+
+
+def repo_relative_command(command: str) -> str:
+    """A recorded command as run from the repository's root: this checkout's absolute paths made relative to it, and
+    the interpreter's path (the runner's ``sys.executable``) shown as ``python``."""
+    program, _, rest = command.partition(" ")
+    if Path(program).is_absolute() and Path(program).name.startswith("python"):
+        command = f"python {rest}" if rest else "python"
+    return command.replace(f"{REPO}/", "")
 
 
 def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:

@@ -24,13 +24,12 @@ import sys
 from pathlib import Path
 
 import yaml
-from grid import experiment_dir, read_zoo_yaml
+from grid import experiment_dir, read_zoo_yaml, relative_to_repo
 from kfold_tables import fallback_rate, lower_bound, seconds_ratio
 from report import AlgoSummary, discover_runs, fmt_mean_std, load_run, summarize
 
 LABEL = re.compile(r"^(?P<algo>[a-z]+)_(?:k1|m(?P<method>[12])_k(?P<k>\d+))$")
 METHODS = {"1": "parameters", "2": "gradient"}
-REPO = Path(__file__).resolve().parent.parent
 FOLD_KEYS = {"n_folds", "fold_aggregation"}  # set by the label (kfold_grid.sh)
 
 
@@ -118,14 +117,6 @@ def entry_changes(env: str, summaries: dict[str, AlgoSummary], logs: Path) -> li
                 if trained.get(key) != current.get(key):
                     changes.add(f"`{key}`: {trained.get(key, 'unset')} -> {current.get(key, 'unset')}")
     return sorted(changes)
-
-
-def relative_to_repo(path: Path) -> str:
-    """``path`` relative to the repository, when it lies inside it."""
-    try:
-        return str(path.resolve().relative_to(REPO))
-    except ValueError:
-        return str(path)
 
 
 def param_key(param: str) -> str:

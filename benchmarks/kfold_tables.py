@@ -351,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     complete = {(name, run.spec) for name, grid_runs in runs.items() for run in grid_runs if run.complete}
     planned = planned_runs(args.name)
     n_done, n_runs = len(planned & complete), len(planned)
-    sources = ", ".join(f"`{args.logs / name}`" for name in names)
+    sources = ", ".join(f"`{grid.relative_to_repo(args.logs / name)}`" for name in names)
     lines = [
         "# K-fold baselines: seed 002's tables rebuilt",
         "",

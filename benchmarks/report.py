@@ -284,6 +284,10 @@ def env_table(summaries: dict[str, AlgoSummary], reference: str, threshold: floa
     return lines
 
 
+def shown_file(path: Path | None) -> str:
+    return grid.relative_to_repo(path) if path is not None else "rl-zoo3 default"
+
+
 def describe_budget(runs: list[RunResult]) -> list[str]:
     """Bullet points on budget, evaluation protocol, seeds, hyperparameter files and dates."""
     done = [run for run in runs if run.complete]
@@ -300,7 +304,7 @@ def describe_budget(runs: list[RunResult]) -> list[str]:
         f"- Evaluation: every {values('effective_eval_freq')} steps (`--eval-freq {values('eval_freq')}`), "
         f"{values('eval_episodes')} episodes, deterministic actions (rl-zoo3's EvalCallback).",
     ]
-    files = sorted({f"{r.spec.algo}: `{r.hyperparams_file or 'rl-zoo3 default'}`" for r in done})
+    files = sorted({f"{r.spec.algo}: `{shown_file(r.hyperparams_file)}`" for r in done})
     if files:
         lines.append(f"- Hyperparameter files: {'; '.join(files)}.")
     started = sorted(record["started_at"] for record in records if record.get("started_at"))
@@ -323,12 +327,16 @@ def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
     lines = ["## Commands", ""]
     if invocations:
         lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
-        lines += [f"{inv['command']}  # {inv.get('date', '')}, cwd {inv.get('cwd', '?')}" for inv in invocations]
+        lines += [
+            f"{inv['command']}  # {inv.get('date', '')}, cwd {grid.relative_to_repo(inv['cwd']) if inv.get('cwd') else '?'}"
+            for inv in invocations
+        ]
         lines += ["```", ""]
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
         jobs = sorted({str(inv.get("jobs")) for inv in invocations})
         lines += [f"Machine: {'; '.join(machines) or '?'}; parallel runs (`--jobs`): {', '.join(jobs)}.", ""]
     commands = [run.record["command"] for run in runs if run.complete and run.record.get("command")]
+    commands = [grid.repo_relative_command(command) for command in commands]
     if commands:
         lines += ["<details><summary>Training command of every run</summary>", "", "```sh", *commands, "```", "</details>", ""]
     return lines
@@ -359,7 +367,8 @@ def render_markdown(
     reference: str,
 ) -> str:
     date = datetime.now().astimezone().isoformat(timespec="seconds")
-    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{folder}`.", "", *describe_budget(runs), ""]
+    source = grid.relative_to_repo(folder)
+    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{source}`.", "", *describe_budget(runs), ""]
     lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
     for env, summaries in table.items():
         threshold, source = thresholds[env]

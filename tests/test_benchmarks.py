@@ -369,3 +369,17 @@ def test_recorded_paths_map_into_this_checkout(tmp_path: Path) -> None:
     assert grid.in_this_checkout("/work/x.yml", {"argv": ["python", "-f"]}, folder) == Path("/work/x.yml")  # no -f
     same = {"argv": ["python", "-f", str(folder)]}  # recorded here: unchanged
     assert grid.in_this_checkout(str(here), same, folder) == here
+
+
+def test_reports_name_paths_relative_to_the_repository() -> None:
+    """Reports show paths inside the checkout relative to its root, not this machine's absolute paths."""
+    grid = benchmark_module("grid")
+    assert grid.relative_to_repo(grid.REPO / "hyperparams" / "ppo_kfold.yml") == "hyperparams/ppo_kfold.yml"
+    assert grid.relative_to_repo(str(grid.REPO / "benchmarks" / "logs")) == "benchmarks/logs"
+    assert grid.relative_to_repo(grid.REPO) == "."
+    assert grid.relative_to_repo("/opt/elsewhere/ppo.yml") == "/opt/elsewhere/ppo.yml"
+    command = f"python -m sb3_pgx train -f {grid.REPO}/benchmarks/logs/g/run --conf-file {grid.REPO}/hyperparams/a.yml"
+    relative = "python -m sb3_pgx train -f benchmarks/logs/g/run --conf-file hyperparams/a.yml"
+    assert grid.repo_relative_command(command) == relative
+    assert grid.repo_relative_command("python /opt/elsewhere/run.py") == "python /opt/elsewhere/run.py"
+    assert grid.repo_relative_command(f"/opt/venv/bin/python3 {grid.REPO}/benchmarks/run.py") == "python benchmarks/run.py"
