@@ -3,8 +3,12 @@
 # Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
-#   Tuned: CartPole-v1, Pendulum-v1, LunarLander-v3. Not tuned yet: the MuJoCo tasks (K = 2, Method 2, the seed's
-#   32-32 baseline until their grid has run).
+#   All six tuned. The MuJoCo entries sample each update's 2,048 steps from 8 envs x 256 steps instead of the zoo's
+#   2 x 1,024: with episodes of up to 1,000 steps, 2 x 1,024 steps can hold as few as 2-4 trajectory pieces, too few
+#   to fold by trajectory; 8 envs give at least 8 for every K. Their grid (benchmarks/logs/kfold_check_mujoco, GRID=
+#   kfold_check_mujoco EXTRA="n_envs:8 n_steps:256" VARIANTS="k1 m2_k2 m2_k4" ALGOS=trpo ENVS="Hopper-v5 Walker2d-v5
+#   HalfCheetah-v5" SEEDS="0 1 2" JOBS=2 bash benchmarks/kfold_check.sh) ran K = 1 with the same sampling and Method 2
+#   only. Fold fallback 0% in all of its runs.
 # CartPole-v1: Method 1 with K = 2 483.8 +- 23.0 (mean - std 460.8), above K = 1 453.3 +- 24.8 (428.5); Method 2
 #   K = 2 438.2 +- 87.4, K = 4 469.9 +- 25.7. CPU time 1.4x K = 1's.
 CartPole-v1:
@@ -55,13 +59,15 @@ LunarLander-v3:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# Hopper-v5: no K > 1 reached K = 1 (last 3 evals, 3 seeds x 1M steps): Method 2 K = 2 2721.6 +- 84.9 (mean - std
+#   2636.7, picked), K = 4 2168.4 +- 849.1 (1319.3), K = 1 3403.6 +- 69.1 (3334.6). CPU time 1.16x K = 1's.
 Hopper-v5:
   normalize: true
-  n_envs: 2
+  n_envs: 8
   n_timesteps: 1000000.0
   policy: MlpPolicy
   batch_size: 128
-  n_steps: 1024
+  n_steps: 256
   gamma: 0.99
   gae_lambda: 0.95
   sub_sampling_factor: 1
@@ -73,13 +79,15 @@ Hopper-v5:
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# Walker2d-v5: Method 2 with K = 4 3955.6 +- 560.4 (mean - std 3395.3), level with K = 1 4090.6 +- 740.2 (3350.4);
+#   K = 2 3955.8 +- 713.7 (3242.0). CPU time 1.48x K = 1's.
 Walker2d-v5:
   normalize: true
-  n_envs: 2
+  n_envs: 8
   n_timesteps: 1000000.0
   policy: MlpPolicy
   batch_size: 128
-  n_steps: 1024
+  n_steps: 256
   gamma: 0.99
   gae_lambda: 0.95
   sub_sampling_factor: 1
@@ -87,17 +95,19 @@ Walker2d-v5:
   cg_damping: 0.1
   n_critic_updates: 20
   learning_rate: 0.001
-  n_folds: 2
+  n_folds: 4
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
+# HalfCheetah-v5: no K > 1 reached K = 1: Method 2 K = 4 2249.3 +- 1119.5 (mean - std 1129.7, picked), K = 2
+#   1573.3 +- 462.2 (1111.1), K = 1 3336.2 +- 1076.3 (2259.9). CPU time 1.67x K = 1's.
 HalfCheetah-v5:
   normalize: true
-  n_envs: 2
+  n_envs: 8
   n_timesteps: 1000000.0
   policy: MlpPolicy
   batch_size: 128
-  n_steps: 1024
+  n_steps: 256
   gamma: 0.99
   gae_lambda: 0.95
   sub_sampling_factor: 1
@@ -106,7 +116,7 @@ HalfCheetah-v5:
   n_critic_updates: 20
   learning_rate: 0.001
   target_kl: 0.04
-  n_folds: 2
+  n_folds: 4
   fold_aggregation: gradient
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10

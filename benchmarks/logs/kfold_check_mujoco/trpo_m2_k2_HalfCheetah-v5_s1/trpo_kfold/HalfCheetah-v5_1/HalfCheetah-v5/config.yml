@@ -1,0 +1,38 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_net_arch
+    - - 32
+      - 32
+  - - batch_size
+    - 128
+  - - cg_damping
+    - 0.1
+  - - cg_max_steps
+    - 25
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 0.95
+  - - gamma
+    - 0.99
+  - - learning_rate
+    - 0.001
+  - - n_baseline_epochs
+    - 10
+  - - n_critic_updates
+    - 20
+  - - n_envs
+    - 8
+  - - n_folds
+    - 2
+  - - n_steps
+    - 256
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+  - - sub_sampling_factor
+    - 1
+  - - target_kl
+    - 0.04
