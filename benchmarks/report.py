@@ -285,6 +285,7 @@ def env_table(summaries: dict[str, AlgoSummary], reference: str, threshold: floa
 
 
 def shown_file(path: Path | None) -> str:
+    """How a report names a run's hyperparameter file."""
     return grid.relative_to_repo(path) if path is not None else "rl-zoo3 default"
 
 
@@ -367,8 +368,8 @@ def render_markdown(
     reference: str,
 ) -> str:
     date = datetime.now().astimezone().isoformat(timespec="seconds")
-    source = grid.relative_to_repo(folder)
-    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{source}`.", "", *describe_budget(runs), ""]
+    logs = grid.relative_to_repo(folder)
+    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{logs}`.", "", *describe_budget(runs), ""]
     lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
     for env, summaries in table.items():
         threshold, source = thresholds[env]
