@@ -23,4 +23,14 @@ ALGO_CASES: dict[str, tuple[type, dict[str, Any]]] = {
     ),
     "acktr": (ACKTR, dict(n_steps=32)),
     "npg_kfold": (KFoldNPG, dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=3, n_baseline_epochs=2)),
+    # the other aggregation method of each K-fold class
+    "ppo_kfold_m1": (
+        KFoldPPO,
+        dict(n_steps=32, batch_size=16, n_epochs=2, n_folds=2, fold_aggregation="parameters", n_baseline_epochs=2),
+    ),
+    "trpo_kfold_m2": (KFoldTRPO, dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=2, n_baseline_epochs=2)),
+    "npg_kfold_m1": (
+        KFoldNPG,
+        dict(n_steps=32, batch_size=16, n_critic_updates=2, n_folds=3, fold_aggregation="parameters", n_baseline_epochs=2),
+    ),
 }

@@ -9,14 +9,18 @@ Two ways to turn the K folds into one policy update:
   N / (K·n_k), so that the base algorithm's mean over the rollout equals the mean of the K per-fold means.
 * ``fold_aggregation="parameters"`` (Method 1): the base algorithm makes K separate updates from the same starting
   parameters (and the same optimiser state), each on its fold's samples and advantages; the parameters and the
-  optimiser moments (Adam's first and second moments) of the K results are then averaged. The base algorithm's
+  optimiser moments (Adam's first and second moments) of the K results are then averaged. Adam's step count is
+  not averaged: fold 0's is kept (the folds' counts differ only if their updates take different numbers of
+  minibatch steps, e.g. PPO stopping early at ``target_kl`` or folds of different sizes). The base algorithm's
   ``train/`` statistics (losses, KL, ...) logged for the iteration are those of the last fold's update;
   ``train/fold_step_kl`` (the mean over folds of KL(start ‖ fold-k policy)) and ``train/averaged_step_kl``
   (KL(start ‖ averaged policy)), both over the whole rollout, show how much averaging shortens the step.
 
 The policy's own value head is kept and trained by the base algorithm as usual (on the rollout's TD(λ) returns).
 It bootstraps the return targets of the fold critics where a rollout cuts a trajectory, and it is what
-``predict_values`` returns. With K = 1 the base algorithm runs unchanged.
+``predict_values`` returns. Where an episode is truncated by a time limit, SB3's rollout collection has already
+added γ·V(final observation) of the value head to the last reward, so the value head also bootstraps the fold
+targets and advantages there. With K = 1 the base algorithm runs unchanged.
 """
 
 from __future__ import annotations
@@ -32,8 +36,8 @@ from stable_baselines3.common.buffers import DictRolloutBuffer, RolloutBuffer
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_mlp
-from stable_baselines3.common.type_aliases import PyTorchObs
-from stable_baselines3.common.utils import obs_as_tensor
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from stable_baselines3.common.utils import FloatSchedule, obs_as_tensor, update_learning_rate
 from torch import nn
 from torch.nn import functional as F
 
@@ -96,12 +100,20 @@ def partition_folds(segments: list[Segment], n_folds: int, rng: np.random.Genera
 
     Longest segments first, each to the currently smallest fold (ties between equal lengths broken by ``rng``,
     so the partition is reproducible for a given seed). With fewer trajectories than folds, trajectories are cut
-    into contiguous pieces first (``used_fallback``).
+    into contiguous pieces first (``used_fallback``): each into ceil(K / #trajectories) pieces, then the longest
+    piece in two until there are at least K, so no fold is empty (the rollout must hold >= K steps). Folds hold
+    whole trajectories, so a rollout dominated by one long trajectory gives unequal folds
+    (``train/fold_sizes_min`` logs the smallest).
     """
     fallback = len(segments) < n_folds
     if fallback:
         per_segment = int(np.ceil(n_folds / len(segments)))
         segments = [piece for segment in segments for piece in _split(segment, per_segment)]
+        while len(segments) < n_folds:
+            longest = max(range(len(segments)), key=lambda i: segments[i].length)
+            if segments[longest].length < 2:
+                raise ValueError(f"a rollout of {sum(s.length for s in segments)} steps cannot fill {n_folds} folds")
+            segments[longest : longest + 1] = _split(segments[longest], 2)
     shuffled = rng.permutation(len(segments))
     order = sorted(shuffled, key=lambda i: -segments[i].length)  # stable: ties keep the random order
     folds: list[list[Segment]] = [[] for _ in range(n_folds)]
@@ -176,7 +188,8 @@ class KFoldMixin(ClassNamedLearn):
     :param n_folds: K >= 1; K = 1 runs the base algorithm unchanged
     :param fold_aggregation: ``"gradient"`` (Method 2) or ``"parameters"`` (Method 1)
     :param baseline_net_arch: hidden layers of each fold critic (default: the policy's value-network layers)
-    :param baseline_learning_rate: Adam learning rate of the fold critics
+    :param baseline_learning_rate: Adam learning rate of the fold critics; a constant or a schedule of the
+        remaining progress (1 to 0), as SB3's ``learning_rate``
     :param n_baseline_epochs: epochs of fitting per critic per iteration (on the other folds' samples)
     :param baseline_batch_size: minibatch size of the critic fits
     """
@@ -190,7 +203,7 @@ class KFoldMixin(ClassNamedLearn):
         n_folds: int = 2,
         fold_aggregation: str = "gradient",
         baseline_net_arch: list[int] | None = None,
-        baseline_learning_rate: float = 1e-3,
+        baseline_learning_rate: float | Schedule = 1e-3,
         n_baseline_epochs: int = 10,
         baseline_batch_size: int = 64,
         **kwargs: Any,
@@ -201,7 +214,10 @@ class KFoldMixin(ClassNamedLearn):
         check_positive("baseline_learning_rate", baseline_learning_rate)
         if fold_aggregation not in AGGREGATIONS:
             raise ValueError(f"fold_aggregation must be one of {AGGREGATIONS}, got {fold_aggregation!r}")
-        if baseline_net_arch is not None and not all(isinstance(n, int) and n > 0 for n in baseline_net_arch):
+        if baseline_net_arch is not None and (
+            not isinstance(baseline_net_arch, (list, tuple))
+            or not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in baseline_net_arch)
+        ):
             raise ValueError(f"baseline_net_arch must be a list of positive layer sizes, got {baseline_net_arch!r}")
         self.n_folds = n_folds
         self.fold_aggregation = fold_aggregation
@@ -213,6 +229,10 @@ class KFoldMixin(ClassNamedLearn):
 
     def _setup_model(self) -> None:
         super()._setup_model()  # type: ignore[misc]
+        rollout_size = self.n_steps * self.n_envs
+        if self.n_folds > rollout_size:
+            raise ValueError(f"n_folds must be <= n_steps * n_envs = {rollout_size}, got {self.n_folds}")
+        self.baseline_lr_schedule = FloatSchedule(self.baseline_learning_rate)
         self.fold_critics = nn.ModuleList()
         self.fold_critic_optimizer: th.optim.Optimizer | None = None
         if self.n_folds > 1:
@@ -224,17 +244,15 @@ class KFoldMixin(ClassNamedLearn):
                 ).to(self.device)
             # One Adam over all critics is K independent Adams: its state is per parameter and each critic's
             # parameters only receive gradients when that critic is fitted.
-            self.fold_critic_optimizer = th.optim.Adam(self.fold_critics.parameters(), lr=self.baseline_learning_rate)
-        self._fold_rng = np.random.default_rng(getattr(self, "seed", None))
+            self.fold_critic_optimizer = th.optim.Adam(self.fold_critics.parameters(), lr=self.baseline_lr_schedule(1.0))
+        if getattr(self, "_fold_rng", None) is None:  # a loaded model keeps its saved stream
+            self._fold_rng = np.random.default_rng(getattr(self, "seed", None))
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, torch_vars = super()._get_torch_save_params()  # type: ignore[misc]
         if self.n_folds > 1:
             state_dicts = [*state_dicts, "fold_critics", "fold_critic_optimizer"]
         return state_dicts, torch_vars
-
-    def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_fold_rng"]  # type: ignore[misc]
 
     # ------------------------------------------------------------------ one iteration
     def train(self) -> None:
@@ -248,6 +266,10 @@ class KFoldMixin(ClassNamedLearn):
             trajectories(buffer.episode_starts, self._last_episode_starts), self.n_folds, self._fold_rng
         )
         fold_of = fold_index_grid(folds, n_steps, n_envs)
+        assert self.fold_critic_optimizer is not None
+        baseline_lr = self.baseline_lr_schedule(self._current_progress_remaining)
+        update_learning_rate(self.fold_critic_optimizer, baseline_lr)
+        self.logger.record("train/baseline_learning_rate", baseline_lr)
         targets = self._return_targets(folds)
         baseline_losses = self._fit_fold_critics(fold_of, targets)
         advantages = self._fold_advantages(folds)
@@ -369,7 +391,8 @@ class KFoldMixin(ClassNamedLearn):
         fold_params, fold_optimizers, fold_kls = [], [], []
         for k in range(self.n_folds):
             self.policy.load_state_dict(start_params)
-            self.policy.optimizer.load_state_dict(start_optimizer)
+            # a copy: load_state_dict keeps the given moment tensors, which the fold's Adam steps update in place
+            self.policy.optimizer.load_state_dict(copy.deepcopy(start_optimizer))
             self._n_updates = n_updates  # the K fold updates are one update of the model (train/n_updates)
             self.rollout_buffer = self._fold_buffer(full_buffer, normalised, np.flatnonzero(fold_of.reshape(-1) == k))
             self._base_train_without_normalisation()
