@@ -16,9 +16,10 @@ _KFOLD_PARAMS = """
         base algorithm unchanged (same seed, same parameters).
     :param fold_aggregation: ``"gradient"`` (the paper's Method 2: average the K fold gradients, one base update)
         or ``"parameters"`` (Method 1: K base updates from the same parameters and optimiser state, one per fold;
-        parameters and Adam moments are averaged afterwards)
+        parameters and Adam moments are averaged afterwards, Adam's step count is fold 0's)
     :param baseline_net_arch: hidden layers of each fold critic (default: the policy's value-network layers)
-    :param baseline_learning_rate: Adam learning rate of the fold critics (warm-started across iterations)
+    :param baseline_learning_rate: Adam learning rate of the fold critics (warm-started across iterations); a
+        constant or a schedule of the remaining progress, as ``learning_rate``
     :param n_baseline_epochs: epochs of fitting each critic on the other folds' return targets per iteration
     :param baseline_batch_size: minibatch size of the critic fits
 
@@ -26,8 +27,9 @@ _KFOLD_PARAMS = """
     k's trajectories with critic k's values; critic k is fitted only on the other folds' discounted returns. With
     K > 1 the advantages are normalised over the whole rollout (``normalize_advantage``), not per minibatch. The
     policy's own value head is trained by the base algorithm as usual, bootstraps the fold critics' return targets
-    where the rollout cuts a trajectory, and is what ``predict_values`` returns. The fold critics and their
-    optimiser are saved with the model.
+    where the rollout cuts a trajectory (and, through SB3's rollout collection, at time-limit truncations, where
+    γ·V(final observation) is added to the last reward), and is what ``predict_values`` returns. The fold critics,
+    their optimiser and the fold partition's random stream are saved with the model.
 """
 
 
