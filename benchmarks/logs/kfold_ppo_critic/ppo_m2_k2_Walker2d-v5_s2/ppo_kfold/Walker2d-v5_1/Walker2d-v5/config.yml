@@ -1,0 +1,42 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_batch_size
+    - 32
+  - - baseline_learning_rate
+    - 5.05041e-05
+  - - baseline_net_arch
+    - - 64
+      - 64
+  - - batch_size
+    - 32
+  - - clip_range
+    - 0.1
+  - - ent_coef
+    - 0.000585045
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 0.95
+  - - gamma
+    - 0.99
+  - - learning_rate
+    - 5.05041e-05
+  - - max_grad_norm
+    - 1
+  - - n_baseline_epochs
+    - 20
+  - - n_envs
+    - 8
+  - - n_epochs
+    - 20
+  - - n_folds
+    - 2
+  - - n_steps
+    - 64
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+  - - vf_coef
+    - 0.871923
