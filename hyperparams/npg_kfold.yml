@@ -4,8 +4,9 @@
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six tasks (the MuJoCo ones from the K-fold table grid, Method 2 only; see below).
+#   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
 # CartPole-v1: Method 2 with K = 4 500.0 +- 0.0, above K = 1 466.2 +- 47.8 (mean - std 418.5); Method 2 K = 2
-#   461.3 +- 54.7, Method 1 K = 2 472.0 +- 8.6. CPU time 1.9x K = 1's.
+#   461.3 +- 54.7, Method 1 K = 2 484.3 +- 22.2. CPU time 1.9x K = 1's.
 CartPole-v1:
   n_envs: 2
   n_timesteps: 100000.0
@@ -22,7 +23,7 @@ CartPole-v1:
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
 # Pendulum-v1: Method 2 with K = 4 -161.8 +- 5.9 (mean - std -167.7), above K = 1 -190.8 +- 38.3 (-229.2); Method 2
-#   K = 2 -219.6 +- 40.7, Method 1 K = 2 -198.4 +- 47.9. CPU time 1.7x K = 1's.
+#   K = 2 -219.6 +- 40.7, Method 1 K = 2 -175.6 +- 6.9. CPU time 1.7x K = 1's.
 Pendulum-v1:
   n_envs: 2
   n_timesteps: 100000.0
@@ -38,7 +39,7 @@ Pendulum-v1:
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
 # LunarLander-v3: Method 2 with K = 2 83.1 +- 10.2 (mean - std 72.9), above K = 1 -10.3 +- 109.2 (-119.5); Method 2
-#   K = 4 -14.8 +- 73.2, Method 1 K = 2 87.8 +- 98.2. CPU time 1.24x K = 1's. Far from solved at this 300k budget.
+#   K = 4 -14.8 +- 73.2, Method 1 K = 2 90.2 +- 60.9. CPU time 1.24x K = 1's. Far from solved at this 300k budget.
 LunarLander-v3:
   n_envs: 2
   n_timesteps: 300000.0

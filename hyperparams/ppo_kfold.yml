@@ -5,11 +5,12 @@
 # each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six (CartPole-v1, Pendulum-v1, LunarLander-v3, Hopper-v5, Walker2d-v5, HalfCheetah-v5).
+#   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
 # MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (benchmarks/kfold.sh, grid kfold_ppo,
 #   1M steps, 3 seeds, 8 envs x 64 steps: the zoo entry's 512 steps per update in 8 trajectory pieces; the tuned entries
 #   take n_envs 8 and n_steps 64 with it).
 # CartPole-v1: with the seed's 32-32 critic (10 epochs) every K > 1 was below K = 1 (500.0 +- 0.0): K = 2 428.8 +- 52.6,
-#   K = 4 302.6 +- 136.3, Method 1 K = 2 352.2 +- 112.9. With the policy's 64-64 value architecture and 20 epochs
+#   K = 4 302.6 +- 136.3, Method 1 K = 2 385.8 +- 16.3. With the policy's 64-64 value architecture and 20 epochs
 #   (grid kfold_check_critic) K = 2 and K = 4 reach 500.0 +- 0.0 like K = 1; K = 2 is the cheaper (CPU time 1.6x K = 1, K = 4 2.7x).
 CartPole-v1:
   n_envs: 8
@@ -27,8 +28,9 @@ CartPole-v1:
   fold_aggregation: gradient
   baseline_net_arch: [64, 64]
   n_baseline_epochs: 20
-# Pendulum-v1: Method 1 with K = 2 -176.8 +- 9.9 (mean - std -186.7), above K = 1 -184.5 +- 16.3 (-200.8); Method 2
-#   K = 2 -181.1 +- 11.3, K = 4 -200.3 +- 32.2. CPU time 1.1x K = 1's.
+# Pendulum-v1: Method 1 with K = 2 -177.6 +- 10.7 (mean - std -188.4), above K = 1 -184.5 +- 16.3 (-200.8); Method 2
+#   K = 2 -181.1 +- 11.3, K = 4 -200.3 +- 32.2. CPU time 1.1x K = 1's (first Method 1 runs; the reruns shared
+#   2 cores with 3 other runs).
 Pendulum-v1:
   n_envs: 4
   n_timesteps: 100000.0

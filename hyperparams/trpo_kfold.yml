@@ -9,8 +9,10 @@
 #   kfold_check_mujoco EXTRA="n_envs:8 n_steps:256" VARIANTS="k1 m2_k2 m2_k4" ALGOS=trpo ENVS="Hopper-v5 Walker2d-v5
 #   HalfCheetah-v5" SEEDS="0 1 2" JOBS=2 bash benchmarks/kfold_check.sh) ran K = 1 with the same sampling and Method 2
 #   only. Fold fallback 0% in all of its runs.
-# CartPole-v1: Method 1 with K = 2 483.8 +- 23.0 (mean - std 460.8), above K = 1 453.3 +- 24.8 (428.5); Method 2
-#   K = 2 438.2 +- 87.4, K = 4 469.9 +- 25.7. CPU time 1.4x K = 1's.
+#   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
+# CartPole-v1: Method 1 with K = 2 487.1 +- 9.1 (mean - std 478.0), above K = 1 453.3 +- 24.8 (428.5); Method 2
+#   K = 2 438.2 +- 87.4, K = 4 469.9 +- 25.7. CPU time 1.4x K = 1's (first Method 1 runs; the reruns shared
+#   2 cores with 3 other runs).
 CartPole-v1:
   n_envs: 2
   n_timesteps: 100000.0
@@ -27,7 +29,7 @@ CartPole-v1:
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
 # Pendulum-v1: Method 2 with K = 4 -179.0 +- 10.1 (mean - std -189.1), above K = 1 -180.7 +- 12.0 (-192.7); Method 2
-#   K = 2 -213.6 +- 5.4, Method 1 K = 2 -350.3 +- 68.6. CPU time 1.7x K = 1's.
+#   K = 2 -213.6 +- 5.4, Method 1 K = 2 -359.7 +- 31.4. CPU time 1.7x K = 1's.
 Pendulum-v1:
   n_envs: 2
   n_timesteps: 100000.0
@@ -42,7 +44,7 @@ Pendulum-v1:
   baseline_net_arch: [32, 32]
   n_baseline_epochs: 10
 # LunarLander-v3: Method 2 with K = 4 87.7 +- 31.2 (mean - std 56.4), above K = 1 -50.1 +- 26.3 (-76.5); Method 2
-#   K = 2 69.2 +- 172.4, Method 1 K = 2 -30.3 +- 96.6. CPU time 1.7x K = 1's. In 32% of K = 4's updates the 2 x 512
+#   K = 2 69.2 +- 172.4, Method 1 K = 2 18.8 +- 128.2. CPU time 1.7x K = 1's. In 32% of K = 4's updates the 2 x 512
 #   steps held fewer than 4 trajectories (contiguous folds, train/fold_fallback); 0% with K = 2. Far from solved at
 #   this 200k budget.
 LunarLander-v3:

@@ -18,7 +18,11 @@
   - - gym_packages
     - []
   - - hyperparams
-    - fold_aggregation: parameters
+    - baseline_net_arch:
+      - 32
+      - 32
+      fold_aggregation: parameters
+      n_baseline_epochs: 10
       n_folds: 2
   - - log_folder
     - /work/main/benchmarks/logs/kfold_check/ppo_m1_k2_CartPole-v1_s2
