@@ -1,0 +1,38 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_batch_size
+    - 500
+  - - baseline_learning_rate
+    - 0.001
+  - - baseline_net_arch
+    - - 32
+      - 32
+  - - batch_size
+    - 500
+  - - fold_aggregation
+    - parameters
+  - - gae_lambda
+    - 1.0
+  - - gamma
+    - 0.99
+  - - learning_rate
+    - 0.001
+  - - n_baseline_epochs
+    - 10
+  - - n_critic_updates
+    - 10
+  - - n_envs
+    - 8
+  - - n_folds
+    - 2
+  - - n_steps
+    - 6250
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+  - - policy_kwargs
+    - dict(net_arch=dict(pi=[100, 50], vf=[32, 32]), activation_fn=nn.Tanh)
+  - - target_kl
+    - 0.01
