@@ -194,9 +194,10 @@ def mean_of_fold_gradients(model, normalised, fold_of, params):
 def test_method2_update_uses_the_mean_of_fold_gradients(kfold_class, monkeypatch):
     ppo = dict(n_epochs=1, batch_size=256, ent_coef=0.0, max_grad_norm=1e9)  # one full-batch gradient step
     model, advantages, fold_of, _ = prepared(kfold_class, **(ppo if kfold_class is KFoldPPO else {}))
-    model_at_start = copy.deepcopy(model)
-    actor, actor0 = actor_parameters(model.policy), actor_parameters(model_at_start.policy)
+    actor = actor_parameters(model.policy)
     expected = mean_of_fold_gradients(model, model._normalised(advantages), fold_of, actor)
+    # the plain mean over the rollout (no fold weights), at the same parameters
+    plain = mean_of_fold_gradients(model, model._normalised(advantages), np.zeros_like(fold_of), actor)
     seen = []
     if kfold_class is KFoldPPO:  # PPO minimises -objective: its first step's actor gradient is -g
         step = model.policy.optimizer.step
@@ -222,9 +223,8 @@ def test_method2_update_uses_the_mean_of_fold_gradients(kfold_class, monkeypatch
     model._train_gradient_average(advantages, fold_of)
     assert len(seen) == 1
     th.testing.assert_close(seen[0], expected, rtol=1e-4, atol=1e-6)
-    # the folds' sizes differ, so the plain mean over the rollout (no fold weights) is a different gradient
+    # the folds' sizes differ, so the plain mean is a different gradient: the fold weights matter
     assert len(set(np.bincount(fold_of.ravel()))) > 1
-    plain = mean_of_fold_gradients(model_at_start, model_at_start._normalised(advantages), np.zeros_like(fold_of), actor0)
     assert not th.allclose(plain, expected, rtol=1e-3, atol=1e-5)
 
 

@@ -266,10 +266,6 @@ class KFoldMixin(ClassNamedLearn):
             trajectories(buffer.episode_starts, self._last_episode_starts), self.n_folds, self._fold_rng
         )
         fold_of = fold_index_grid(folds, n_steps, n_envs)
-        assert self.fold_critic_optimizer is not None
-        baseline_lr = self.baseline_lr_schedule(self._current_progress_remaining)
-        update_learning_rate(self.fold_critic_optimizer, baseline_lr)
-        self.logger.record("train/baseline_learning_rate", baseline_lr)
         targets = self._return_targets(folds)
         baseline_losses = self._fit_fold_critics(fold_of, targets)
         advantages = self._fold_advantages(folds)
@@ -314,6 +310,9 @@ class KFoldMixin(ClassNamedLearn):
     def _fit_fold_critics(self, fold_of: np.ndarray, targets: np.ndarray) -> list[float]:
         """Fit critic k on the samples of every fold but k (the fold it will score)."""
         assert self.fold_critic_optimizer is not None
+        baseline_lr = self.baseline_lr_schedule(self._current_progress_remaining)
+        update_learning_rate(self.fold_critic_optimizer, baseline_lr)
+        self.logger.record("train/baseline_learning_rate", baseline_lr)
         flat_fold, flat_targets = fold_of.reshape(-1), targets.reshape(-1)
         obs = self._flat_observations()
         losses = []
