@@ -243,6 +243,64 @@ def test_natural_step_moves_actor_only_and_critic_fit_moves_critic_only():
     assert not th.equal(actor_now, actor_after_step)
 
 
+# ---------------------------------------------------------------------- rllab's TNPG step rule
+def test_reject_bad_steps_restores_theta_when_kl_reaches_target():
+    # a fixed step far too long for the trust region: always kept by default, undone by rllab's rule
+    model = filled_npg(step_mode="fixed", step_size=50.0, target_kl=0.01)
+    kept, info = step_once(model)
+    assert info.taken and not info.rejected and info.kl >= 0.01
+    model.reject_bad_steps = True
+    undone, info = step_once(model)
+    assert not info.taken and info.rejected
+    assert info.kl == 0.0 and info.step_size == 0.0
+    assert th.equal(undone, th.zeros_like(undone)) and not th.equal(kept, undone)
+
+
+def test_reject_bad_steps_restores_theta_when_surrogate_does_not_improve(monkeypatch):
+    # the step goes against the natural gradient (inside the trust region): the surrogate falls, so it is undone
+    import sb3_pgx.npg.npg as npg_module
+
+    real_cg = npg_module.conjugate_gradient
+
+    def reversed_cg(*args, **kwargs):
+        result = real_cg(*args, **kwargs)
+        return result._replace(solution=-result.solution)
+
+    monkeypatch.setattr(npg_module, "conjugate_gradient", reversed_cg)
+    model = filled_npg(step_mode="fixed", step_size=1e-3, target_kl=0.01)
+    _, info = step_once(model)
+    assert info.taken and info.improvement < 0 and info.kl < 0.01
+    model.reject_bad_steps = True
+    update, info = step_once(model)
+    assert info.rejected and not info.taken and th.equal(update, th.zeros_like(update))
+
+
+def test_reject_bad_steps_keeps_a_good_step():
+    # a short step along the natural gradient improves the surrogate well inside the trust region: kept as is
+    model = filled_npg(step_mode="fixed", step_size=1e-3, target_kl=0.01)
+    plain, _ = step_once(model)
+    model.reject_bad_steps = True
+    update, info = step_once(model)
+    assert info.taken and not info.rejected
+    assert 0 < info.kl < 0.01 and info.improvement > 0
+    th.testing.assert_close(update, plain)
+
+
+def test_step_rejected_is_logged_every_update():
+    model = filled_npg(step_mode="fixed", step_size=50.0, reject_bad_steps=True)
+    model.train()
+    logged = model.logger.name_to_value
+    assert logged["train/step_rejected"] == 1.0 and logged["train/kl"] == 0.0
+    model.reject_bad_steps = False
+    model.train()
+    assert model.logger.name_to_value["train/step_rejected"] == 0.0 and model.logger.name_to_value["train/kl"] > 0
+
+
+def test_reject_bad_steps_must_be_bool():
+    with pytest.raises(TypeError, match="reject_bad_steps"):
+        NPG("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=32, reject_bad_steps="yes")
+
+
 @pytest.mark.parametrize("case", ["zero_advantages", "nan_advantages", "cg_breakdown"])
 def test_degenerate_inputs_skip_the_step(case, monkeypatch):
     model = filled_npg()

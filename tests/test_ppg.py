@@ -12,6 +12,8 @@ from stable_baselines3.common.evaluation import evaluate_policy
 
 from sb3_pgx import PPG
 from sb3_pgx.common.distributions import kl_divergence
+from sb3_pgx.common.natural import actor_parameters
+from sb3_pgx.ppg.policies import ARCHITECTURES, PPGPolicy
 from tests.envs import ACTION_SPACES, ToyEnv
 
 SMALL = dict(n_steps=64, batch_size=32)
@@ -21,26 +23,137 @@ def cartpole(n_envs: int = 2, seed: int = 0):
     return make_vec_env("CartPole-v1", n_envs=n_envs, seed=seed)
 
 
-@pytest.mark.parametrize(
-    ("arch", "ppo_policy_kwargs"),
-    [("shared", {}), ("dual", {"share_features_extractor": False})],
-)
-def test_degenerates_to_ppo_parameter_for_parameter(arch, ppo_policy_kwargs):
-    """Without an aux phase and with E_pi == E_V, PPG is PPO (same seed -> same parameters)."""
-    common = dict(n_steps=64, batch_size=32, n_epochs=3, learning_rate=1e-3, ent_coef=0.01, seed=7)
-    # build and train one after the other: both draw from the global (seeded) RNGs
-    ppo = PPO("MlpPolicy", cartpole(seed=7), policy_kwargs=ppo_policy_kwargs, **common)
+def _ppo_and_ppg(ppo_policy, ppo_policy_kwargs, ppg_kwargs, **common):
+    """PPO and PPG built and trained one after the other from the same seed (both draw from the global RNGs)."""
+    common = dict(n_steps=64, batch_size=32, n_epochs=3, learning_rate=1e-3, ent_coef=0.01, seed=7, **common)
+    ppo = PPO(ppo_policy, cartpole(seed=7), policy_kwargs=ppo_policy_kwargs, **common)
     initial_action_weight = ppo.policy.action_net.weight.detach().clone()
     ppo.learn(64 * 2 * 4)
-    ppg = PPG("MlpPolicy", cartpole(seed=7), arch=arch, n_value_epochs=3, n_aux_epochs=0, **common)
-    ppg.learn(64 * 2 * 4)
-    ppg_params = ppg.policy.state_dict()
-    moved = 0
-    for key, value in ppo.policy.state_dict().items():
-        th.testing.assert_close(ppg_params[key], value, rtol=0, atol=0, msg=key)
-        moved += 1
-    assert moved > 4
     assert not th.equal(ppo.policy.action_net.weight, initial_action_weight), "PPO did not train"
+    ppg = PPG("MlpPolicy", cartpole(seed=7), n_value_epochs=3, n_aux_epochs=0, **ppg_kwargs, **common)
+    ppg.learn(64 * 2 * 4)
+    return ppo, ppg
+
+
+def _same_parameters(ppo, ppg) -> bool:
+    ppg_params = ppg.policy.state_dict()
+    shared = [key for key in ppo.policy.state_dict() if key in ppg_params]
+    assert len(shared) > 4
+    return all(th.equal(ppg_params[key], ppo.policy.state_dict()[key]) for key in shared)
+
+
+@pytest.mark.parametrize(
+    ("ppo_policy", "ppo_policy_kwargs", "ppg_kwargs"),
+    [
+        # one network: PPO on PPG's own single-network policy
+        (PPGPolicy, {"arch": "shared"}, {"arch": "shared"}),
+        # two networks, clipped jointly as SB3's PPO does
+        ("MlpPolicy", {"share_features_extractor": False}, {"arch": "dual", "clip_per_network": False}),
+    ],
+)
+def test_degenerates_to_ppo_parameter_for_parameter(ppo_policy, ppo_policy_kwargs, ppg_kwargs):
+    """Without an aux phase, with E_pi == E_V and no target_kl, PPG is PPO (same seed -> same parameters)."""
+    ppo, ppg = _ppo_and_ppg(ppo_policy, ppo_policy_kwargs, ppg_kwargs)
+    assert _same_parameters(ppo, ppg)
+
+
+def test_early_stop_keeps_value_epochs_unlike_ppo():
+    # after PPO's early stop the whole iteration ends; PPG stops only the policy epochs, so the runs part
+    kwargs = {"arch": "shared"}
+    ppo, ppg = _ppo_and_ppg(PPGPolicy, kwargs, kwargs, target_kl=1e-9)
+    assert not _same_parameters(ppo, ppg)
+    # with a target_kl that never triggers, they are the same again
+    ppo, ppg = _ppo_and_ppg(PPGPolicy, kwargs, kwargs, target_kl=1e9)
+    assert _same_parameters(ppo, ppg)
+
+
+def _policy_phase_gradients(monkeypatch, value_scale: float, **kwargs) -> list[th.Tensor]:
+    """Gradients that reach the optimizer in the first policy-phase step, with the value targets scaled."""
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=1, n_aux_epochs=0, seed=3, **SMALL, **kwargs)
+    model.learn(128)
+    model.rollout_buffer.returns *= value_scale
+    grads: list[th.Tensor] = []
+
+    def record(*args, **kwargs):
+        if not grads:
+            grads.extend(p.grad.clone() for p in actor_parameters(model.policy) if p.grad is not None)
+
+    monkeypatch.setattr(model.policy.optimizer, "step", record)
+    model._train_policy_phase()
+    return grads
+
+
+def _total_norm(grads: list[th.Tensor]) -> float:
+    return sum(float(g.norm()) ** 2 for g in grads) ** 0.5
+
+
+@pytest.mark.parametrize("arch", ["dual", "detach"])
+def test_value_error_does_not_scale_the_policy_gradient(monkeypatch, arch):
+    # per-network clipping: the critic's gradient norm (here blown up by large value targets) leaves the policy's
+    # gradient as it is; one joint norm shrinks it
+    per_network = [_policy_phase_gradients(monkeypatch, scale, arch=arch) for scale in (1.0, 1000.0)]
+    for small, large in zip(*per_network):
+        th.testing.assert_close(small, large)
+    joint = [_policy_phase_gradients(monkeypatch, scale, arch=arch, clip_per_network=False) for scale in (1.0, 1000.0)]
+    assert _total_norm(joint[1]) < 0.1 * _total_norm(joint[0])
+
+
+def test_max_grad_norm_none_does_not_clip(monkeypatch):
+    clipped = _policy_phase_gradients(monkeypatch, 1.0, max_grad_norm=1e-6)
+    free = _policy_phase_gradients(monkeypatch, 1.0, max_grad_norm=None)
+    assert _total_norm(clipped) <= 1e-6 * 1.01
+    assert _total_norm(free) > 1e-3
+
+
+@pytest.mark.parametrize("arch", ARCHITECTURES)
+def test_mlp_architectures(arch):
+    model = PPG("MlpPolicy", cartpole(), arch=arch, **SMALL)
+    policy = model.policy
+    obs = th.as_tensor(np.stack([model.env.observation_space.sample() for _ in range(8)]))
+    policy.predict_values(obs).sum().backward()
+    trunk = list(policy.mlp_extractor.policy_net.parameters())
+    trunk_grad = [p.grad for p in trunk if p.grad is not None and p.grad.abs().sum() > 0]
+    value_layers = list(policy.mlp_extractor.value_net.parameters())
+    if arch == "dual":
+        # separate networks: the value loss reaches only the value network
+        assert not trunk_grad and value_layers
+    elif arch == "shared":
+        # one trunk feeds every head, so the value loss trains it; the value head is a single Linear on it
+        assert trunk_grad and not value_layers
+    else:
+        assert not trunk_grad and not value_layers
+    groups = policy.network_parameters()
+    assert len(groups) == (1 if arch == "shared" else 2)
+    assert sum(len(group) for group in groups) == len(list(policy.parameters()))
+
+
+def test_mlp_architectures_train_differently():
+    final = {}
+    for arch in ARCHITECTURES:
+        model = PPG("MlpPolicy", cartpole(seed=1), arch=arch, n_policy_iterations=1, n_aux_epochs=1, seed=1, **SMALL)
+        model.learn(256)
+        final[arch] = model.policy.action_net.weight.detach().clone()
+    assert not th.equal(final["dual"], final["shared"])
+    assert not th.equal(final["shared"], final["detach"])
+    assert not th.equal(final["dual"], final["detach"])
+
+
+def test_aux_losses_carry_one_half(monkeypatch):
+    # L_joint + L_value at the first aux step (clone KL = 0) is ½·MSE(aux) + ½·MSE(value), as in the paper
+    model = PPG("MlpPolicy", cartpole(), n_policy_iterations=1, n_aux_epochs=0, normalize_aux_targets=False, **SMALL)
+    model.learn(128)
+    model.n_aux_epochs = 1
+    model.aux_batch_size = 128
+    model.aux_buffer.add(model.rollout_buffer)
+    batch = next(model.aux_buffer.get(128, shuffle=False))
+    with th.no_grad():
+        _, values, aux_values = model.policy.forward_aux(batch.observations)
+    aux_error, value_error = aux_values.flatten() - batch.returns, values.flatten() - batch.returns
+    expected = 0.5 * (aux_error**2).mean() + 0.5 * (value_error**2).mean()
+    losses = []
+    monkeypatch.setattr(model, "_optimizer_step", lambda optimizer, loss: losses.append(loss.item()))
+    model._train_aux_phase()
+    assert losses == [pytest.approx(expected.item(), rel=1e-5)]
 
 
 def test_aux_phase_runs_every_n_policy_iterations_without_env_steps(monkeypatch):
@@ -183,13 +296,26 @@ def test_save_load_keeps_aux_optimizer_and_phase(tmp_path):
         (dict(target_kl=0.0), "target_kl"),
         (dict(aux_learning_rate=-1.0), "aux_learning_rate"),
         (dict(arch="dual", policy_kwargs=dict(arch="shared")), "arch"),
-        (dict(policy_kwargs=dict(share_features_extractor=True)), "share_features_extractor"),
+        (dict(arch="dual", policy_kwargs=dict(share_features_extractor=True)), "share_features_extractor"),
+        (dict(arch="shared", policy_kwargs=dict(net_arch=dict(pi=[64], vf=[32]))), "net_arch"),
+        (dict(max_grad_norm=0.0), "max_grad_norm"),
     ],
 )
 def test_bad_configuration_raises(kwargs, parameter):
     config = {**SMALL, **kwargs}
     with pytest.raises(ValueError, match=parameter):
         PPG("MlpPolicy", cartpole(), **config)
+
+
+def test_clip_per_network_must_be_bool():
+    with pytest.raises(TypeError, match="clip_per_network"):
+        PPG("MlpPolicy", cartpole(), clip_per_network="yes", **SMALL)
+
+
+def test_share_features_extractor_alone_selects_the_shared_arch():
+    # SB3's keyword for one network, as PPO users pass it
+    model = PPG("MlpPolicy", cartpole(), policy_kwargs=dict(share_features_extractor=True), **SMALL)
+    assert model.arch == "shared" and model.policy.share_features_extractor
 
 
 def test_non_integer_epochs_raise_type_error():

@@ -37,10 +37,12 @@ class NaturalStep(NamedTuple):
 
     taken: bool
     objective: float
+    improvement: float
     step_size: float
     kl: float
     cg_residual: float
     cg_iterations: int
+    rejected: bool = False
 
 
 class NPG(ClassNamedLearn, TRPO):
@@ -56,8 +58,15 @@ class NPG(ClassNamedLearn, TRPO):
     KL(π_old ‖ π_θ), never forming F), and moves the actor along x:
 
     * ``step_mode="kl"`` (truncated NPG): θ ← θ + sqrt(2δ / xᵀFx)·x with δ = ``target_kl``; the quadratic model
-      of the KL then equals δ. There is no line search: the step is always taken unless it is non-finite.
+      of the KL then equals δ. There is no line search.
     * ``step_mode="fixed"`` (Kakade): θ ← θ + η·x with η = ``step_size`` (a constant or a schedule).
+
+    By default the step is always taken unless it is non-finite. With ``reject_bad_steps=True`` the step follows
+    rllab's TNPG (Duan et al., "Benchmarking Deep Reinforcement Learning for Continuous Control", ICML 2016:
+    ``ConjugateGradientOptimizer`` with one backtrack and ``accept_violation=False``): after the step the surrogate
+    and the mean KL(π_old ‖ π_new) are measured on the rollout, and θ_old is restored when the surrogate did not
+    improve or the KL reached ``target_kl``. rllab also damps CG with 1e-5 (``reg_coeff``); our default
+    ``cg_damping=0.1`` is sb3-contrib TRPO's, so set ``cg_damping=1e-5`` as well for rllab's exact rule.
 
     The critic is then fitted as in sb3-contrib's TRPO (``n_critic_updates`` epochs of Adam with
     ``learning_rate`` on minibatches of ``batch_size``); critic updates never move actor parameters and the
@@ -85,6 +94,9 @@ class NPG(ClassNamedLearn, TRPO):
     :param step_mode: ``"kl"`` (truncated NPG, step scaled to ``target_kl``) or ``"fixed"`` (θ += η F⁻¹g)
     :param step_size: η of the ``"fixed"`` mode, constant or schedule of the remaining progress
     :param cg_residual_tol: Stop CG once the residual norm is below this
+    :param reject_bad_steps: Restore θ_old after a step that did not improve the surrogate or whose measured
+        KL(π_old ‖ π_new) (mean over states, summed over action dimensions) is ``>= target_kl`` (rllab's TNPG rule);
+        ``False`` (default) always keeps the step. Logged as ``train/step_rejected`` (0 or 1) every update
     :param stats_window_size: Window size for the rollout logging (episodes)
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments passed to the policy on creation
@@ -119,6 +131,7 @@ class NPG(ClassNamedLearn, TRPO):
         step_mode: str = "kl",
         step_size: float | Schedule = 0.05,
         cg_residual_tol: float = 1e-10,
+        reject_bad_steps: bool = False,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -141,6 +154,9 @@ class NPG(ClassNamedLearn, TRPO):
             raise ValueError(f"step_mode must be one of {STEP_MODES}, got {step_mode!r}")
         check_fraction("gamma", gamma)
         check_fraction("gae_lambda", gae_lambda)
+        if not isinstance(reject_bad_steps, bool):
+            raise TypeError(f"reject_bad_steps must be a bool, got {type(reject_bad_steps).__name__}")
+        self.reject_bad_steps = reject_bad_steps
         self.step_mode = step_mode
         self.step_size = step_size
         self.cg_residual_tol = cg_residual_tol
@@ -203,6 +219,8 @@ class NPG(ClassNamedLearn, TRPO):
         self.logger.record("train/cg_residual", step.cg_residual)
         self.logger.record("train/cg_iterations", step.cg_iterations)
         self.logger.record("train/step_taken", float(step.taken))
+        self.logger.record("train/step_rejected", float(step.rejected))
+        self.logger.record("train/surrogate_improvement", step.improvement)
         self.logger.record("train/value_loss", value_loss)
         self.logger.record(
             "train/explained_variance",
@@ -212,19 +230,23 @@ class NPG(ClassNamedLearn, TRPO):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
 
-    def policy_gradient(self, data: RolloutBufferSamples, actor: list[nn.Parameter]) -> tuple[th.Tensor, th.Tensor, Any]:
-        """Surrogate objective E[r·Â] at θ_old, its gradient g over ``actor``, and the current distribution."""
+    def surrogate(self, data: RolloutBufferSamples) -> tuple[th.Tensor, Any]:
+        """Importance-sampled surrogate E[r·Â] at the current θ, and the current distribution."""
         distribution = self.policy.get_distribution(data.observations)
         log_prob = distribution.log_prob(policy_actions(data.actions, self.action_space))
         advantages = normalized(data.advantages, self.normalize_advantage)
-        objective = (advantages * th.exp(log_prob - data.old_log_prob)).mean()
+        return (advantages * th.exp(log_prob - data.old_log_prob)).mean(), distribution
+
+    def policy_gradient(self, data: RolloutBufferSamples, actor: list[nn.Parameter]) -> tuple[th.Tensor, th.Tensor, Any]:
+        """Surrogate objective E[r·Â] at θ_old, its gradient g over ``actor``, and the current distribution."""
+        objective, distribution = self.surrogate(data)
         return objective, flat_grad(objective, actor, retain_graph=True), distribution
 
     def natural_step(self, data: RolloutBufferSamples, actor: list[nn.Parameter]) -> NaturalStep:
         """Compute x ≈ F⁻¹g by CG and move ``actor`` along it (see the class docstring for the step rule)."""
         objective, gradient, distribution = self.policy_gradient(data, actor)
         old_distribution = DistributionSnapshot.of(distribution)
-        skipped = NaturalStep(False, objective.item(), 0.0, 0.0, float("nan"), 0)
+        skipped = NaturalStep(False, objective.item(), 0.0, 0.0, 0.0, float("nan"), 0)
         if not th.isfinite(gradient).all() or float(gradient.norm()) == 0.0:
             return self._skip(skipped, "zero or non-finite policy gradient")
 
@@ -253,11 +275,17 @@ class NPG(ClassNamedLearn, TRPO):
         original = flat_params(actor)
         set_flat_params(actor, original + update)
         with th.no_grad():
-            kl = kl_divergence(old_distribution, self.policy.get_distribution(data.observations)).mean().item()
+            new_objective, new_distribution = self.surrogate(data)
+            kl = kl_divergence(old_distribution, new_distribution).mean().item()
         if not np.isfinite(kl):
             set_flat_params(actor, original)
             return self._skip(skipped, "non-finite KL after the step")
-        return NaturalStep(True, objective.item(), float(step_size), kl, cg.residual_norm, cg.iterations)
+        improvement = new_objective.item() - objective.item()
+        if self.reject_bad_steps and not (improvement > 0 and kl < self.target_kl):
+            # rllab's TNPG: a step that did not improve the surrogate or left the trust region is undone
+            set_flat_params(actor, original)
+            return skipped._replace(rejected=True, improvement=improvement)
+        return NaturalStep(True, objective.item(), improvement, float(step_size), kl, cg.residual_norm, cg.iterations)
 
     def _skip(self, step: NaturalStep, reason: str) -> NaturalStep:
         warnings.warn(f"{type(self).__name__}: {reason}; policy step skipped (weights unchanged)")

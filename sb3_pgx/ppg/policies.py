@@ -4,13 +4,17 @@ The auxiliary value head sits on the *policy* network's latent features; during 
 auxiliary phase it is trained to predict the value targets, which distils value information
 into the policy's representation (Cobbe et al. 2020, section 3).
 
-Architectures (``arch``):
+Architectures (``arch``), as in the paper's section 3 and the reference code (openai/phasic-policy-gradient):
 
-* ``"dual"`` (default): separate policy and value networks (``share_features_extractor=False``).
-* ``"shared"``: one features extractor for both; the value loss also trains the shared features
-  (this is SB3 PPO's own default layout).
-* ``"detach"``: one features extractor for both, but the value stream sees the features through
-  ``detach()``, so only policy-side losses (clipped surrogate, auxiliary value, clone KL) shape them.
+* ``"dual"`` (default): separate policy and value networks, each with its own features extractor and MLP
+  (``net_arch``'s ``pi`` and ``vf`` layers); the auxiliary head sits on the policy network.
+* ``"shared"``: one network, the features extractor followed by a trunk of ``net_arch``'s layers, feeds the action,
+  value and auxiliary heads; the value loss also trains the trunk.
+* ``"detach"``: the same single network, but the value head sees the trunk's output through ``detach()``, so only
+  policy-side losses (clipped surrogate, auxiliary value, clone KL) shape it.
+
+For ``"shared"`` and ``"detach"`` the trunk is ``net_arch`` when it is a list, or its ``pi`` layers when it is a
+dict (a ``vf`` entry must then equal ``pi``). With ``CnnPolicy``'s default ``net_arch=[]`` the trunk is the CNN.
 """
 
 from __future__ import annotations
@@ -25,16 +29,66 @@ from stable_baselines3.common.torch_layers import CombinedExtractor, MlpExtracto
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
+from sb3_pgx.common.natural import actor_parameters
 from sb3_pgx.common.utils import actor_critic_forward
 
 ARCHITECTURES = ("dual", "shared", "detach")
 
 
-class DetachedCriticMlpExtractor(MlpExtractor):
-    """``MlpExtractor`` whose value stream does not back-propagate into the shared features."""
+def resolve_arch(arch: str | None, share_features_extractor: bool | None) -> str:
+    """``arch`` checked, or chosen from SB3's ``share_features_extractor`` when ``None``."""
+    if arch is None:
+        return "shared" if share_features_extractor else "dual"
+    if arch not in ARCHITECTURES:
+        raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
+    return arch
+
+
+class TrunkMlpExtractor(MlpExtractor):
+    """One MLP trunk whose output is both the policy latent and the value latent (``policy_net`` is the trunk,
+    ``value_net`` is empty).
+
+    :param feature_dim: size of the features
+    :param trunk: hidden layer sizes of the trunk
+    :param activation_fn: activation after each hidden layer
+    :param detach_critic: give the value head the trunk's output through ``detach()``
+    :param device: torch device
+    """
+
+    def __init__(
+        self,
+        feature_dim: int,
+        trunk: list[int],
+        activation_fn: type[nn.Module],
+        detach_critic: bool = False,
+        device: th.device | str = "auto",
+    ):
+        super().__init__(feature_dim, net_arch=dict(pi=trunk, vf=[]), activation_fn=activation_fn, device=device)
+        self.latent_dim_vf = self.latent_dim_pi
+        self.detach_critic = detach_critic
+
+    def _critic_latent(self, latent: th.Tensor) -> th.Tensor:
+        return latent.detach() if self.detach_critic else latent
+
+    def forward(self, features: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        latent = self.policy_net(features)
+        return latent, self._critic_latent(latent)
 
     def forward_critic(self, features: th.Tensor) -> th.Tensor:
-        return super().forward_critic(features.detach())
+        return self._critic_latent(self.policy_net(features))
+
+
+def trunk_layers(net_arch: list[int] | dict[str, list[int]]) -> list[int]:
+    """The hidden layers of a single-network (``shared``/``detach``) policy's trunk from SB3's ``net_arch``."""
+    if not isinstance(net_arch, dict):
+        return list(net_arch)
+    pi, vf = list(net_arch.get("pi", [])), net_arch.get("vf")
+    if vf is not None and list(vf) != pi:
+        raise ValueError(
+            f"net_arch={net_arch!r}: arch='shared' and 'detach' use one trunk for both heads, so net_arch must be a list "
+            "or a dict whose 'vf' layers equal its 'pi' layers (use arch='dual' for separate networks)"
+        )
+    return pi
 
 
 class PPGPolicy(ActorCriticPolicy):
@@ -42,9 +96,11 @@ class PPGPolicy(ActorCriticPolicy):
 
     Accepts every keyword of :class:`~stable_baselines3.common.policies.ActorCriticPolicy`, plus:
 
-    :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (shared features
-        extractor, trained by both losses) or ``"detach"`` (shared features, value stream detached).
-        ``share_features_extractor`` follows from it and must not contradict it.
+    :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (one network with action, value
+        and auxiliary heads, trained by every loss) or ``"detach"`` (one network, value head on the detached trunk);
+        see the module docstring. ``None``: ``"shared"`` when ``share_features_extractor=True`` is given (SB3's
+        keyword for one network), ``"dual"`` otherwise. ``share_features_extractor`` follows from it and must not
+        contradict it.
     """
 
     def __init__(
@@ -53,12 +109,11 @@ class PPGPolicy(ActorCriticPolicy):
         action_space: spaces.Space,
         lr_schedule: Schedule,
         *args: Any,
-        arch: str = "dual",
+        arch: str | None = None,
         share_features_extractor: bool | None = None,
         **kwargs: Any,
     ):
-        if arch not in ARCHITECTURES:
-            raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
+        arch = resolve_arch(arch, share_features_extractor)
         shared = arch != "dual"
         if share_features_extractor is not None and share_features_extractor != shared:
             raise ValueError(
@@ -76,10 +131,28 @@ class PPGPolicy(ActorCriticPolicy):
         return data
 
     def _build_mlp_extractor(self) -> None:
-        extractor_class = DetachedCriticMlpExtractor if self.arch == "detach" else MlpExtractor
-        self.mlp_extractor = extractor_class(
-            self.features_dim, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
-        )
+        if self.arch == "dual":
+            self.mlp_extractor = MlpExtractor(
+                self.features_dim, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
+            )
+        else:
+            self.mlp_extractor = TrunkMlpExtractor(
+                self.features_dim,
+                trunk_layers(self.net_arch),
+                self.activation_fn,
+                detach_critic=self.arch == "detach",
+                device=self.device,
+            )
+
+    def network_parameters(self) -> list[list[nn.Parameter]]:
+        """The parameters of each network, for gradient clipping per network: ``[policy network (with the
+        auxiliary head), value network]`` for ``"dual"`` and ``"detach"`` (whose value head takes no gradient into
+        the trunk), one group with every parameter for ``"shared"``."""
+        if self.arch == "shared":
+            return [list(self.parameters())]
+        policy_side = {id(p): p for p in [*actor_parameters(self), *self.aux_value_net.parameters()]}
+        value_side = [p for p in self.parameters() if id(p) not in policy_side]
+        return [list(policy_side.values()), value_side]
 
     def _build(self, lr_schedule: Schedule) -> None:
         super()._build(lr_schedule)
@@ -100,11 +173,6 @@ class PPGPolicy(ActorCriticPolicy):
         """
         distribution, values, latent_pi = actor_critic_forward(self, obs)
         return distribution, values, self.aux_value_net(latent_pi)
-
-    def predict_aux_values(self, obs: PyTorchObs) -> th.Tensor:
-        """The auxiliary value head's prediction (on the policy network's features)."""
-        features = super(ActorCriticPolicy, self).extract_features(obs, self.pi_features_extractor)
-        return self.aux_value_net(self.mlp_extractor.forward_actor(features))
 
 
 class PPGCnnPolicy(PPGPolicy):

@@ -18,7 +18,7 @@ from sb3_pgx.common.checks import check_int, check_positive
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.utils import normalized, record_mean
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
-from sb3_pgx.ppg.policies import ARCHITECTURES, CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy
+from sb3_pgx.ppg.policies import CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy, resolve_arch
 
 
 class PPG(ClassNamedLearn, PPO):
@@ -34,13 +34,22 @@ class PPG(ClassNamedLearn, PPO):
     (observation, value target) pairs go into an auxiliary buffer. The *auxiliary phase* then snapshots
     the policy on every buffered state and, for ``n_aux_epochs`` (E_aux) epochs, minimises
 
-        L_joint = MSE(V_aux(s), V_targ) + beta_clone * KL(pi_old(.|s) ‖ pi(.|s))   (policy network)
-        L_value = MSE(V(s), V_targ)                                               (value network)
+        L_joint = ½·E[(V_aux(s) − V_targ)²] + beta_clone · E[KL(pi_old(.|s) ‖ pi(.|s))]   (policy network)
+        L_value = ½·E[(V(s) − V_targ)²]                                                  (value network)
 
-    with its own Adam optimiser. Environment steps are only taken in the policy phase, so the auxiliary
-    phase never advances ``num_timesteps``.
+    with its own Adam optimiser (the paper's equations 2-3 and the reference code's ½). Environment steps are only
+    taken in the policy phase, so the auxiliary phase never advances ``num_timesteps``.
 
-    With ``arch="shared"``, ``n_epochs == n_value_epochs`` and ``n_aux_epochs=0`` PPG is exactly SB3's PPO.
+    Gradient clipping is per network (``clip_per_network=True``): with ``arch="dual"`` or ``"detach"`` the policy
+    network (with the auxiliary head) and the value network are clipped to ``max_grad_norm`` each, so the value
+    network's error, whose gradient norm is often hundreds of times the policy's on raw returns, never shrinks the
+    policy's step. The reference code (openai/phasic-policy-gradient ``ppg.py``) does not clip at all
+    (``max_grad_norm=None``); SB3's PPO clips one norm over every parameter (``clip_per_network=False``).
+
+    With ``arch="shared"`` (one network, so one clipping group), ``n_epochs == n_value_epochs``,
+    ``n_aux_epochs=0`` and ``target_kl=None``, PPG performs exactly the updates of SB3's PPO on the same policy
+    network (same seed, same parameters). With ``target_kl`` set they differ after an early stop: SB3's PPO then
+    ends the whole iteration, PPG stops only the policy epochs and keeps the value epochs (E_V counts on its own).
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, or a ``PPGPolicy`` subclass)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -57,7 +66,8 @@ class PPG(ClassNamedLearn, PPO):
     :param normalize_advantage: Whether to normalise the advantages in each minibatch
     :param ent_coef: Entropy coefficient of the policy phase
     :param vf_coef: Value-loss coefficient in the policy phase (matters when the loss terms share parameters)
-    :param max_grad_norm: Maximum norm for gradient clipping (both phases)
+    :param max_grad_norm: Maximum gradient norm (both phases), per network or joint (``clip_per_network``);
+        ``None``: no clipping (as the reference code)
     :param use_sde: Whether to use generalized State Dependent Exploration (gSDE)
     :param sde_sample_freq: Sample a new noise matrix every n steps when using gSDE (-1: only at rollout start)
     :param rollout_buffer_class: Rollout buffer class to use (``None``: chosen automatically)
@@ -75,8 +85,12 @@ class PPG(ClassNamedLearn, PPO):
         auxiliary buffer. This keeps the auxiliary loss O(1) whatever the reward scale, so ``beta_clone`` means
         the same on LunarLander (returns in the hundreds) as on Procgen (normalised rewards); without it the
         auxiliary loss swamps the clone KL unless rewards are normalised. The true value head always fits raw targets.
-    :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (shared features extractor)
-        or ``"detach"`` (shared features, value stream detached); see :mod:`sb3_pgx.ppg.policies`
+    :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (one network with action, value and
+        auxiliary heads) or ``"detach"`` (one network, value head on the detached trunk); see
+        :mod:`sb3_pgx.ppg.policies`. ``None``: ``"shared"`` if ``policy_kwargs`` sets SB3's
+        ``share_features_extractor=True``, else ``"dual"``
+    :param clip_per_network: Clip the policy network's and the value network's gradients separately (default),
+        or, ``False``, one norm over all parameters as SB3's PPO (with ``arch="shared"`` both are the same)
     :param stats_window_size: Window size for the rollout logging (episodes)
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments passed to the policy on creation
@@ -108,7 +122,7 @@ class PPG(ClassNamedLearn, PPO):
         normalize_advantage: bool = True,
         ent_coef: float = 0.0,
         vf_coef: float = 0.5,
-        max_grad_norm: float = 0.5,
+        max_grad_norm: float | None = 0.5,
         use_sde: bool = False,
         sde_sample_freq: int = -1,
         rollout_buffer_class: type | None = None,
@@ -121,7 +135,8 @@ class PPG(ClassNamedLearn, PPO):
         aux_batch_size: int | None = None,
         aux_learning_rate: float | Schedule | None = None,
         normalize_aux_targets: bool = True,
-        arch: str = "dual",
+        arch: str | None = None,
+        clip_per_network: bool = True,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -141,8 +156,9 @@ class PPG(ClassNamedLearn, PPO):
         if normalize_advantage and batch_size < 2:
             raise ValueError("batch_size must be > 1 when normalize_advantage=True (advantages are normalised per minibatch)")
         check_positive("beta_clone", beta_clone, allow_zero=True)
-        if arch not in ARCHITECTURES:
-            raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
+        check_positive("max_grad_norm", max_grad_norm, allow_none=True)
+        if not isinstance(clip_per_network, bool):
+            raise TypeError(f"clip_per_network must be a bool, got {type(clip_per_network).__name__}")
         check_positive("clip_range", clip_range)
         check_positive("clip_range_vf", clip_range_vf, allow_none=True)
         check_positive("target_kl", target_kl, allow_none=True)
@@ -150,8 +166,10 @@ class PPG(ClassNamedLearn, PPO):
         check_positive("aux_learning_rate", aux_learning_rate, allow_none=True)
 
         policy_kwargs = dict(policy_kwargs or {})
-        if policy_kwargs.setdefault("arch", arch) != arch:
+        if arch is not None and policy_kwargs.get("arch", arch) != arch:
             raise ValueError(f"arch={arch!r} contradicts policy_kwargs['arch']={policy_kwargs['arch']!r}")
+        arch = resolve_arch(policy_kwargs.get("arch", arch), policy_kwargs.get("share_features_extractor"))
+        policy_kwargs["arch"] = arch
 
         self.n_policy_iterations = n_policy_iterations
         self.n_value_epochs = n_value_epochs
@@ -161,6 +179,7 @@ class PPG(ClassNamedLearn, PPO):
         self.aux_learning_rate = learning_rate if aux_learning_rate is None else aux_learning_rate
         self.normalize_aux_targets = normalize_aux_targets
         self.arch = arch
+        self.clip_per_network = clip_per_network
         # Phase bookkeeping (saved with the model)
         self._phase_iteration = 0
         self._n_aux_phases = 0
@@ -179,7 +198,7 @@ class PPG(ClassNamedLearn, PPO):
             normalize_advantage=normalize_advantage,
             ent_coef=ent_coef,
             vf_coef=vf_coef,
-            max_grad_norm=max_grad_norm,
+            max_grad_norm=max_grad_norm,  # type: ignore[arg-type]
             use_sde=use_sde,
             sde_sample_freq=sde_sample_freq,
             rollout_buffer_class=rollout_buffer_class,
@@ -330,9 +349,9 @@ class PPG(ClassNamedLearn, PPO):
         for _ in range(self.n_aux_epochs):
             for batch in self.aux_buffer.get(self.aux_batch_size):
                 distribution, values, aux_values = self.policy.forward_aux(batch.observations)
-                aux_value_loss = F.mse_loss(aux_values.flatten(), (batch.returns - aux_mean) / aux_std)
+                aux_value_loss = 0.5 * F.mse_loss(aux_values.flatten(), (batch.returns - aux_mean) / aux_std)
                 clone_kl = kl_divergence(old_policy[th.as_tensor(batch.indices)], distribution).mean()
-                value_loss = F.mse_loss(values.flatten(), batch.returns)
+                value_loss = 0.5 * F.mse_loss(values.flatten(), batch.returns)
                 self._optimizer_step(self.aux_optimizer, aux_value_loss + self.beta_clone * clone_kl + value_loss)
                 aux_value_losses.append(aux_value_loss.item())
                 clone_kls.append(clone_kl.item())
@@ -344,18 +363,26 @@ class PPG(ClassNamedLearn, PPO):
         self.logger.record("train/n_aux_phases", self._n_aux_phases)
 
     # ------------------------------------------------------------------ helpers
+    def _clipping_groups(self) -> list[list[th.nn.Parameter]]:
+        """The parameter groups whose gradient norms are clipped separately."""
+        if self.clip_per_network:
+            return self.policy.network_parameters()
+        return [list(self.policy.parameters())]
+
     def _optimizer_step(self, optimizer: th.optim.Optimizer, loss: th.Tensor) -> None:
-        """Gradient step with clipping; a non-finite loss or gradient skips the step (weights untouched)."""
+        """Gradient step with clipping per group; a non-finite loss or gradient skips the step (weights untouched)."""
         optimizer.zero_grad()
         if not th.isfinite(loss):
             warnings.warn(f"{type(self).__name__}: non-finite loss, update skipped")
             return
         loss.backward()
-        grad_norm = th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
-        if not th.isfinite(grad_norm):
-            optimizer.zero_grad()
-            warnings.warn(f"{type(self).__name__}: non-finite gradient, update skipped")
-            return
+        max_norm = float("inf") if self.max_grad_norm is None else self.max_grad_norm
+        for group in self._clipping_groups():
+            grad_norm = th.nn.utils.clip_grad_norm_(group, max_norm)
+            if not th.isfinite(grad_norm):
+                optimizer.zero_grad()
+                warnings.warn(f"{type(self).__name__}: non-finite gradient, update skipped")
+                return
         optimizer.step()
 
     def _excluded_save_params(self) -> list[str]:
