@@ -20,6 +20,7 @@ import gzip
 import json
 import os
 import platform
+import subprocess
 import zipfile
 from dataclasses import asdict, dataclass
 from importlib import metadata
@@ -231,7 +232,21 @@ def software_versions() -> dict[str, str]:
             versions[package] = "not installed"
     versions["python"] = platform.python_version()
     versions["cpu"] = cpu_model()
+    versions["commit"] = code_commit()
     return versions
+
+
+def code_commit() -> str:
+    """The git commit of the code the run imports (the working directory's checkout; "+dirty" when its package
+    sources have uncommitted changes), so that a run can be traced to the code that made it."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "sb3_pgx", "hyperparams"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
 
 
 def cpu_model() -> str:
