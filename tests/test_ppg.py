@@ -307,6 +307,33 @@ def test_bad_configuration_raises(kwargs, parameter):
         PPG("MlpPolicy", cartpole(), **config)
 
 
+def test_aux_optimizer_kwargs_reach_the_aux_adam():
+    assert PPG("MlpPolicy", cartpole(), **SMALL).aux_optimizer.defaults["eps"] == 1e-5
+    model = PPG("MlpPolicy", cartpole(), aux_optimizer_kwargs=dict(eps=1e-8), **SMALL)
+    assert model.aux_optimizer.defaults["eps"] == 1e-8
+    with pytest.raises(TypeError, match="aux_optimizer_kwargs"):
+        PPG("MlpPolicy", cartpole(), aux_optimizer_kwargs=1e-8, **SMALL)
+
+
+def test_rollout_advantage_normalization_standardises_the_rollout_once(monkeypatch):
+    model = PPG("MlpPolicy", cartpole(), advantage_normalization="rollout", n_aux_epochs=0, **SMALL)
+    model.learn(128)
+    model.rollout_buffer.advantages = model.rollout_buffer.advantages * 5 + 3
+    seen = []
+    original = PPG._optimizer_step
+
+    def spy(self, optimizer, loss):
+        seen.append(self.rollout_buffer.advantages.copy())
+        original(self, optimizer, loss)
+
+    monkeypatch.setattr(PPG, "_optimizer_step", spy)
+    model._train_policy_phase()
+    # standardised over the whole rollout before the first step; minibatches are then not re-standardised
+    assert abs(seen[0].mean()) < 1e-5 and abs(seen[0].std() - 1) < 1e-4
+    with pytest.raises(ValueError, match="advantage_normalization"):
+        PPG("MlpPolicy", cartpole(), advantage_normalization="batch", **SMALL)
+
+
 def test_clip_per_network_must_be_bool():
     with pytest.raises(TypeError, match="clip_per_network"):
         PPG("MlpPolicy", cartpole(), clip_per_network="yes", **SMALL)

@@ -20,6 +20,8 @@ from sb3_pgx.common.utils import normalized, record_mean
 from sb3_pgx.ppg.aux_buffer import AuxiliaryBuffer
 from sb3_pgx.ppg.policies import CnnPolicy, MlpPolicy, MultiInputPolicy, PPGPolicy, resolve_arch
 
+ADVANTAGE_NORMALIZATIONS = ("minibatch", "rollout")
+
 
 class PPG(ClassNamedLearn, PPO):
     """
@@ -63,7 +65,10 @@ class PPG(ClassNamedLearn, PPO):
     :param clip_range: Clipping parameter of the surrogate, a constant or a schedule
     :param clip_range_vf: Clipping parameter of the value function (policy phase), ``None`` for no clipping;
         as in PPO it depends on the reward scale
-    :param normalize_advantage: Whether to normalise the advantages in each minibatch
+    :param normalize_advantage: Whether to normalise the advantages (per minibatch or per rollout, see
+        ``advantage_normalization``)
+    :param advantage_normalization: ``"minibatch"`` (SB3's PPO: each minibatch standardised on its own) or
+        ``"rollout"`` (the reference code: the whole rollout standardised once, before the epochs)
     :param ent_coef: Entropy coefficient of the policy phase
     :param vf_coef: Value-loss coefficient in the policy phase (matters when the loss terms share parameters)
     :param max_grad_norm: Maximum gradient norm (both phases), per network or joint (``clip_per_network``);
@@ -81,6 +86,8 @@ class PPG(ClassNamedLearn, PPO):
     :param aux_batch_size: Minibatch size of the auxiliary phase (``None``: ``batch_size``)
     :param aux_learning_rate: Learning rate of the auxiliary-phase Adam, constant or schedule
         (``None``: ``learning_rate``)
+    :param aux_optimizer_kwargs: Keyword arguments of the auxiliary-phase Adam (``None``: ``dict(eps=1e-5)``, SB3's
+        Adam eps for PPO; the reference code uses PyTorch's default 1e-8)
     :param normalize_aux_targets: Train the auxiliary value head on value targets standardised over the
         auxiliary buffer. This keeps the auxiliary loss O(1) whatever the reward scale, so ``beta_clone`` means
         the same on LunarLander (returns in the hundreds) as on Procgen (normalised rewards); without it the
@@ -120,6 +127,7 @@ class PPG(ClassNamedLearn, PPO):
         clip_range: float | Schedule = 0.2,
         clip_range_vf: float | Schedule | None = None,
         normalize_advantage: bool = True,
+        advantage_normalization: str = "minibatch",
         ent_coef: float = 0.0,
         vf_coef: float = 0.5,
         max_grad_norm: float | None = 0.5,
@@ -134,6 +142,7 @@ class PPG(ClassNamedLearn, PPO):
         beta_clone: float = 1.0,
         aux_batch_size: int | None = None,
         aux_learning_rate: float | Schedule | None = None,
+        aux_optimizer_kwargs: dict[str, Any] | None = None,
         normalize_aux_targets: bool = True,
         arch: str | None = None,
         clip_per_network: bool = True,
@@ -153,8 +162,13 @@ class PPG(ClassNamedLearn, PPO):
         check_int("n_policy_iterations", n_policy_iterations, 1)
         if aux_batch_size is not None:
             check_int("aux_batch_size", aux_batch_size, 1)
-        if normalize_advantage and batch_size < 2:
+        if advantage_normalization not in ADVANTAGE_NORMALIZATIONS:
+            raise ValueError(
+                f"advantage_normalization must be one of {ADVANTAGE_NORMALIZATIONS}, got {advantage_normalization!r}"
+            )
+        if normalize_advantage and advantage_normalization == "minibatch" and batch_size < 2:
             raise ValueError("batch_size must be > 1 when normalize_advantage=True (advantages are normalised per minibatch)")
+        self.advantage_normalization = advantage_normalization
         check_positive("beta_clone", beta_clone, allow_zero=True)
         check_positive("max_grad_norm", max_grad_norm, allow_none=True)
         if not isinstance(clip_per_network, bool):
@@ -177,6 +191,9 @@ class PPG(ClassNamedLearn, PPO):
         self.beta_clone = float(beta_clone)
         self.aux_batch_size = batch_size if aux_batch_size is None else aux_batch_size
         self.aux_learning_rate = learning_rate if aux_learning_rate is None else aux_learning_rate
+        if aux_optimizer_kwargs is not None and not isinstance(aux_optimizer_kwargs, dict):
+            raise TypeError(f"aux_optimizer_kwargs must be a dict or None, got {type(aux_optimizer_kwargs).__name__}")
+        self.aux_optimizer_kwargs = dict(eps=1e-5) if aux_optimizer_kwargs is None else dict(aux_optimizer_kwargs)
         self.normalize_aux_targets = normalize_aux_targets
         self.arch = arch
         self.clip_per_network = clip_per_network
@@ -227,7 +244,7 @@ class PPG(ClassNamedLearn, PPO):
     def _setup_model(self) -> None:
         super()._setup_model()
         self.aux_lr_schedule = FloatSchedule(self.aux_learning_rate)
-        self.aux_optimizer = th.optim.Adam(self.policy.parameters(), lr=self.aux_lr_schedule(1), eps=1e-5)
+        self.aux_optimizer = th.optim.Adam(self.policy.parameters(), lr=self.aux_lr_schedule(1), **self.aux_optimizer_kwargs)
         self.aux_buffer = AuxiliaryBuffer(device=self.device)
 
     def train(self) -> None:
@@ -253,6 +270,10 @@ class PPG(ClassNamedLearn, PPO):
         if self.clip_range_vf is not None:
             clip_range_vf = self.clip_range_vf(self._current_progress_remaining)  # type: ignore[operator]
 
+        per_minibatch = self.normalize_advantage and self.advantage_normalization == "minibatch"
+        if self.normalize_advantage and self.advantage_normalization == "rollout":
+            advantages = self.rollout_buffer.advantages
+            self.rollout_buffer.advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
         entropy_losses, pg_losses, value_losses, clip_fractions, approx_kl_divs = [], [], [], [], []
         train_policy = True
         loss = th.zeros(())
@@ -268,7 +289,7 @@ class PPG(ClassNamedLearn, PPO):
                 loss = th.zeros((), device=self.device)
 
                 if train_policy:
-                    advantages = normalized(rollout_data.advantages, self.normalize_advantage)
+                    advantages = normalized(rollout_data.advantages, per_minibatch)
                     log_ratio = log_prob - rollout_data.old_log_prob
                     ratio = th.exp(log_ratio)
                     policy_loss = -th.min(
