@@ -272,8 +272,10 @@ class PPG(ClassNamedLearn, PPO):
 
         per_minibatch = self.normalize_advantage and self.advantage_normalization == "minibatch"
         if self.normalize_advantage and self.advantage_normalization == "rollout":
-            advantages = self.rollout_buffer.advantages
-            self.rollout_buffer.advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+            rollout_advantages = self.rollout_buffer.advantages
+            self.rollout_buffer.advantages = (rollout_advantages - rollout_advantages.mean()) / (
+                rollout_advantages.std() + 1e-8
+            )
         entropy_losses, pg_losses, value_losses, clip_fractions, approx_kl_divs = [], [], [], [], []
         train_policy = True
         loss = th.zeros(())
