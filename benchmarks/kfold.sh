@@ -8,6 +8,7 @@
 # TABLES selects and orders the tables (default: all four, in the order above), e.g. TABLES="npg_m2 trpo_m1"; ENVS
 # and SEEDS narrow a session to some tasks or seeds (e.g. ENVS="Walker2d-v5 HalfCheetah-v5": the PPO Hopper cells
 # cannot test the claim, see README).
+# TABLES=npg_m2_rllab (not in the default): TNPG Method 2 with rllab's rule (reject_bad_steps, cg_damping 1e-5).
 # TABLES=ppo_critic (not in the default): KFoldPPO's K = 2/4 with fold critics trained like each entry's value head
 # (grid kfold_ppo_critic; its K = 1 column is kfold_ppo's K = 1 runs, which have no fold critics).
 # To stop after the runs in flight: touch benchmarks/logs/<grid>/STOP (remove it to resume).
@@ -33,6 +34,10 @@ for table in $TABLES; do
   case $table in
     trpo_m2) kfold_grid kfold trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m2_k2 m2_k4 -- --envs $ENVS $COMMON ;;
     npg_m2) kfold_grid kfold npg_kfold benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 -- --envs $ENVS $COMMON ;;
+    # TNPG Method 2 with rllab's step rule: a step that does not improve the surrogate or reaches the KL bound is undone
+    # (reject_bad_steps), and CG is damped with rllab's 1e-5 (grid kfold_npg_rllab; not in the default TABLES).
+    npg_m2_rllab) EXTRA="reject_bad_steps:True cg_damping:1e-5" kfold_grid kfold_npg_rllab npg_kfold \
+      benchmarks/conf/kfold/npg_seed.yml npg k1 m2_k2 m2_k4 -- --envs $ENVS $COMMON ;;
     trpo_m1) kfold_grid kfold trpo_kfold benchmarks/conf/kfold/trpo_seed.yml trpo k1 m1_k2 m1_k4 -- --envs $ENVS $COMMON ;;
     # PPO's MuJoCo entries roll out 512 steps of 1 env: 1-2 trajectory pieces, so K = 2/4 would mostly split single
     # trajectories. 8 envs x 64 steps keep the entry's 512 steps and gradient steps per update and give 8 pieces per
@@ -49,7 +54,7 @@ for table in $TABLES; do
     # entry's hyperparameters were not tuned for. On Walker2d 7 of its 8 runs ended between 656 and 918 (K = 1 seed 2:
     # 4703); 8 x 64's first run (K = 1 seed 0) reached 4193. Kept for the record (grid kfold, labels ppo_*).
     ppo_8x512) EXTRA="n_envs:8" kfold_grid kfold ppo_kfold hyperparams/ppo_kfold.yml ppo k1 m2_k2 m2_k4 -- --envs $ENVS $COMMON ;;
-    *) echo "unknown table '$table' (known: trpo_m2 npg_m2 trpo_m1 ppo ppo_critic ppo_8x512)" >&2; exit 2 ;;
+    *) echo "unknown table '$table' (known: trpo_m2 npg_m2 npg_m2_rllab trpo_m1 ppo ppo_critic ppo_8x512)" >&2; exit 2 ;;
   esac
 done
 exit $status

@@ -56,6 +56,12 @@ class Table:
 # TRPO with K = 1 (no folds) is one column of both TRPO tables in the seed, as in our grid
 TRPO_K1 = {"Walker": (911.0, 681.0), "Hopper": (727.7, 242.6), "Cheetah": (1595.1, 404.4)}
 
+TNPG_M2 = {
+    "Walker": ((299.4, 154.0), (316.6, 164.6), (336.7, 91.9)),
+    "Hopper": ((331.4, 42.6), (317.3, 29.5), (344.7, 31.9)),
+    "Cheetah": ((609.5, 215.3), (445.9, 228.8), (445.9, 181.9)),
+}
+
 TABLES = (
     Table(
         "trpo",
@@ -81,11 +87,16 @@ TABLES = (
         "npg",
         "m2",
         "Method 2 with TNPG and data size of 5,000",
-        {
-            "Walker": ((299.4, 154.0), (316.6, 164.6), (336.7, 91.9)),
-            "Hopper": ((331.4, 42.6), (317.3, 29.5), (344.7, 31.9)),
-            "Cheetah": ((609.5, 215.3), (445.9, 228.8), (445.9, 181.9)),
-        },
+        TNPG_M2,
+    ),
+    Table(
+        "npg",
+        "m2",
+        "Method 2 with TNPG and data size of 5,000, rllab's step rule (a step that does not improve the surrogate or"
+        " reaches KL 0.01 is undone; CG damping 1e-5)",
+        TNPG_M2,
+        grid="kfold_npg_rllab",
+        tag="rllab",
     ),
     Table(
         "ppo",

@@ -218,9 +218,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
 
     assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
-    # 4 tables + the first PPO grid's, 27 runs each, + the critic-matched PPO table's 18, less the K = 1 runs that two
-    # tables show (TRPO's 9, PPO's 9): 144
-    assert "- 12 of the tables' 144 runs complete" in markdown
+    # 4 tables + the first PPO grid's + TNPG with rllab's rule, 27 runs each, + the critic-matched PPO table's 18, less
+    # the K = 1 runs that two tables show (TRPO's 9, PPO's 9): 171
+    assert "- 12 of the tables' 171 runs complete" in markdown
     ppo_tables = markdown.split("## Method 2 with KFoldPPO")[1:]
     assert "our settings" in ppo_tables[0] and "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo_tables[0]
     assert "like the value head" in ppo_tables[1]
