@@ -3,6 +3,11 @@
 # kl_clip 0.001 and momentum 0.9 are the paper's (kl_clip 0.003 on CartPole-v1, measured better there). MuJoCo:
 # no entropy bonus (with ACKTR's default 0.01 the Hopper-v5 policy's std kept growing); 300k-step probes, seed 0,
 # eval return: Hopper-v5 3199, HalfCheetah-v5 1386. Benchmark: benchmarks/results/acktr.md.
+# kl_clip bounds the quadratic-model KL of the policy's step under the current K-FAC factors and, MlpPolicy's actor
+# and critic sharing no parameters, separately the critic's step (under its unit-variance Gaussian model); vf_coef
+# scales only the critic's gradient, no longer its Fisher. The returns above were measured with the earlier joint
+# region (critic and policy in one region, the critic's Fisher weighted by vf_coef²), in which the critic could take
+# most of the policy's region; the kl_clip values were tuned there and have not been re-tuned.
 CartPole-v1:
   n_envs: 8
   n_timesteps: 500000.0

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import RolloutBuffer
-from stable_baselines3.common.distributions import DiagGaussianDistribution
+from stable_baselines3.common.distributions import (
+    DiagGaussianDistribution,
+    Distribution,
+    StateDependentNoiseDistribution,
+)
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.policies import (
     ActorCriticCnnPolicy,
@@ -19,12 +23,49 @@ from stable_baselines3.common.policies import (
 )
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import explained_variance
+from torch import nn
 from torch.nn import functional as F
 
 from sb3_pgx.common.base import ClassNamedLearn
 from sb3_pgx.common.checks import check_fraction, check_int, check_positive
+from sb3_pgx.common.distributions import DistributionSnapshot, mean_policy_kl
 from sb3_pgx.common.kfac import KFACPreconditioner
+from sb3_pgx.common.natural import actor_parameters, critic_parameters
 from sb3_pgx.common.utils import actor_critic_forward, normalized, policy_actions
+
+
+class ParameterGroup(NamedTuple):
+    """Parameters that share one gradient clip and one trust region.
+
+    :param parameters: every parameter of the group (inside the preconditioner's blocks or not)
+    :param blocks: names of the preconditioner's blocks among them
+    """
+
+    parameters: list[nn.Parameter]
+    blocks: list[str]
+
+
+class GroupStep(NamedTuple):
+    """Trust-region outcome of one group: ½ΔᵀF̂Δ of the step taken (after scaling) and the scale applied."""
+
+    kl_estimate: float
+    scale: float
+
+
+def value_path_parameters(policy: ActorCriticPolicy) -> list[nn.Parameter]:
+    """Parameters the value prediction is computed from: the value features extractor (the shared one when the
+    extractor is shared), the value MLP and the value head. A custom MLP extractor without a ``value_net`` counts
+    as a whole (so that a layer it might share with the actor is not missed)."""
+    value_mlp = getattr(policy.mlp_extractor, "value_net", policy.mlp_extractor)
+    modules: list[nn.Module] = [policy.vf_features_extractor, value_mlp, policy.value_net]
+    return [p for m in modules for p in m.parameters()]
+
+
+def critic_shares_actor_parameters(policy: ActorCriticPolicy) -> bool:
+    """Whether the value prediction reads a parameter that also shapes the action distribution (e.g. CnnPolicy's
+    shared NatureCNN; MlpPolicy's shared FlattenExtractor has no parameters)."""
+    actor = {id(p) for p in actor_parameters(policy)}
+    return any(id(p) in actor for p in value_path_parameters(policy))
 
 
 class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
@@ -32,19 +73,29 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
     Actor Critic using Kronecker-Factored Trust Region (ACKTR).
 
     Paper: Wu, Mansimov, Liao, Grosse, Ba, "Scalable trust-region method for deep reinforcement learning using
-    Kronecker-factored approximation", NIPS 2017, https://arxiv.org/abs/1708.05144 (K-FAC: Martens & Grosse 2015;
-    seed 000 of this project).
+    Kronecker-factored approximation", NIPS 2017, https://arxiv.org/abs/1708.05144 (K-FAC: Martens & Grosse,
+    "Optimizing neural networks with Kronecker-factored approximate curvature", ICML 2015).
 
     A2C's loss (policy gradient + ``vf_coef``·value loss − ``ent_coef``·entropy), one update per rollout, but the
     gradient of every Linear/Conv2d layer is preconditioned by a Kronecker-factored Fisher (see
     :mod:`sb3_pgx.common.kfac`). The factors are running averages (``stats_decay``) gathered on sampled-Fisher targets:
-    actions sampled from the current policy for the policy head and a unit Gaussian around the prediction for the
-    value head; their eigendecompositions are refreshed every ``kfac_update_freq`` updates. The state-independent
-    log-std of a diagonal Gaussian policy takes its exact natural step (its Fisher is 2·I); other parameters outside
-    Linear/Conv2d layers (gSDE's log-std) take the plain gradient. The step is applied by SGD with ``momentum`` and
-    scaled so that its quadratic KL estimate ½ΔᵀF̂Δ stays within ``kl_clip`` (the paper's trust region), where Δ is
-    the step actually taken, momentum included. Non-finite factors or losses, or a failed eigendecomposition, skip
-    the update with a warning.
+    for the policy, actions drawn from the current policy independently at every state (for gSDE too, whose
+    rollout noise matrix is shared by the batch); for the critic, the paper's Gaussian output model N(v; V(s), σ = 1),
+    targets v ~ N(V(s), 1), so that its Fisher is the Gauss-Newton matrix JᵀJ, whatever ``vf_coef``. The factors'
+    eigendecompositions, which precondition the gradient, are refreshed every ``kfac_update_freq`` updates. The
+    state-independent log-std of a diagonal Gaussian policy takes its exact natural step (its Fisher is 2·I); other
+    parameters outside Linear/Conv2d layers (gSDE's log-std) take the plain gradient.
+
+    The step is applied by SGD with ``momentum``. ``kl_clip`` bounds the quadratic model ½ΔᵀF̂Δ of the policy's step,
+    where Δ is the step actually taken (momentum included) and F̂ is the K-FAC Fisher with the *current* running
+    factors (not those of the last eigen-refresh): the step is scaled by min(1, sqrt(``kl_clip`` / ½ΔᵀF̂Δ)). It is a
+    bound on the model, not on the measured KL(π_old ‖ π_new), which is logged as ``train/kl`` (the Kronecker
+    factorisation and the quadratic model both approximate it). When actor and critic share no parameters
+    (MlpPolicy; MultiInputPolicy on vector observations), the critic has its own region of the same size (its ½ΔᵀF̂Δ
+    is half the mean squared change of V under the unit-variance model) and its gradient is clipped on its own, so
+    nothing the critic does changes the policy's step; with a shared features extractor (CnnPolicy) one joint region
+    and one clip cover both.
+    Non-finite factors, losses or steps, or a failed eigendecomposition, skip the update with a warning.
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, ...)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -53,8 +104,9 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
     :param gamma: Discount factor
     :param gae_lambda: Bias/variance trade-off of the Generalized Advantage Estimator (1: A2C's n-step returns)
     :param ent_coef: Entropy coefficient
-    :param vf_coef: Value-loss coefficient (also weights the value head's sampled-Fisher loss)
-    :param max_grad_norm: Maximum norm of the raw gradient (clipping before preconditioning)
+    :param vf_coef: Value-loss coefficient (the critic's Fisher is not weighted by it)
+    :param max_grad_norm: Maximum norm of the raw gradient (clipping before preconditioning; actor and critic
+        separately when they share no parameters)
     :param normalize_advantage: Whether to standardise the advantages over the rollout (on by default, unlike A2C:
         on CartPole-v1 it took 60k-step runs from ~120 to ~480 return)
     :param use_sde: Whether to use gSDE
@@ -64,7 +116,8 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
     :param kfac_damping: Damping λ added to the Kronecker-factored Fisher
     :param stats_decay: Running-average factor of the K-FAC statistics, in [0, 1)
     :param kfac_update_freq: Recompute the factors' eigendecompositions every this many updates
-    :param kl_clip: Trust region: largest quadratic KL estimate of a step
+    :param kl_clip: Trust region: largest quadratic-model KL ½ΔᵀF̂Δ of the policy's step under the current K-FAC
+        factors (and, when they share no parameters, separately of the critic's step)
     :param momentum: Momentum of the SGD that applies the steps
     :param stats_window_size: Window size for the rollout logging (episodes)
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
@@ -172,17 +225,50 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         self.kfac = KFACPreconditioner(
             self.policy, self.kfac_damping, self.stats_decay, self.kfac_update_freq, exact_blocks=exact_blocks
         )
+        self.parameter_groups = self._make_parameter_groups()
+
+    def _make_parameter_groups(self) -> list[ParameterGroup]:
+        """[actor, critic] when they share no parameter, else one joint group (the actor's or joint group first)."""
+        if critic_shares_actor_parameters(self.policy):
+            return [ParameterGroup(list(self.policy.parameters()), list(self.kfac.block_parameters()))]
+        groups = []
+        for parameters in (actor_parameters(self.policy), critic_parameters(self.policy)):
+            ids = {id(p) for p in parameters}
+            blocks = [name for name, params in self.kfac.block_parameters().items() if id(params[0]) in ids]
+            groups.append(ParameterGroup(parameters, blocks))
+        return groups
+
+    @property
+    def shares_actor_critic_parameters(self) -> bool:
+        """Whether actor and critic are under one joint trust region (they share parameters)."""
+        return len(self.parameter_groups) == 1
+
+    @staticmethod
+    def _sampled_actions(distribution: Distribution) -> th.Tensor:
+        """Actions drawn from the policy independently at every state (the policy's sampled-Fisher targets).
+
+        gSDE's ``sample()`` applies one exploration matrix to the whole batch, so its draws at different states
+        are driven by the same noise; the per-state marginal Normal it carries gives independent draws of the same
+        distribution (tanh-squashed when the policy squashes its output)."""
+        if isinstance(distribution, StateDependentNoiseDistribution):
+            gaussian_actions = distribution.distribution.sample()
+            bijector = distribution.bijector
+            return gaussian_actions if bijector is None else bijector.forward(gaussian_actions)
+        return distribution.get_actions(deterministic=False).detach()
 
     def _update_fisher_statistics(self, observations: Any) -> None:
-        """Back-propagate the sampled-Fisher loss through the network with the K-FAC hooks recording."""
+        """Back-propagate the sampled-Fisher loss through the network with the K-FAC hooks recording.
+
+        Policy: −log π(a|s) with a ~ π(·|s). Critic: the paper's −log N(v; V(s), 1) = ½(v − V(s))² + const with
+        v ~ N(V(s), 1), not weighted by ``vf_coef``: its G factor at the value head is E[(v − V)²] = 1 (Gauss-Newton).
+        """
         with self.kfac.record():
             distribution, values, _ = actor_critic_forward(self.policy, observations)
-            sampled = distribution.get_actions(deterministic=False).detach()
-            policy_fisher = -distribution.log_prob(sampled).mean()
-            noise = th.randn_like(values)
-            value_fisher = 0.5 * F.mse_loss(values, (values + noise).detach())
+            policy_fisher = -distribution.log_prob(self._sampled_actions(distribution)).mean()
+            targets = (values + th.randn_like(values)).detach()
+            value_fisher = 0.5 * ((targets - values) ** 2).mean()
             self.policy.optimizer.zero_grad()
-            (policy_fisher + self.vf_coef * value_fisher).backward()
+            (policy_fisher + value_fisher).backward()
         self.policy.optimizer.zero_grad()
 
     def train(self) -> None:
@@ -195,6 +281,7 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         self._update_fisher_statistics(data.observations)
 
         distribution, values, _ = actor_critic_forward(self.policy, data.observations)
+        old_distribution = DistributionSnapshot.of(distribution)
         log_prob = distribution.log_prob(policy_actions(data.actions, self.action_space))
         advantages = normalized(data.advantages, self.normalize_advantage)
         policy_loss = -(advantages * log_prob).mean()
@@ -203,35 +290,31 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         entropy_loss = -th.mean(-log_prob) if entropy is None else -th.mean(entropy)
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
 
-        step_kl, scale = float("nan"), 0.0
+        steps: list[GroupStep] | None = None
         self.policy.optimizer.zero_grad()
         if th.isfinite(loss):
             loss.backward()
-            th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
-            natural = self.kfac.natural_gradients()
-            if natural is not None:
-                step_kl, scale = self._trust_region_scale(natural, learning_rate)
-        if scale > 0:
-            self.kfac.write_gradients(natural)  # type: ignore[arg-type]
-            # the whole heavy-ball step lr·(momentum·buffer + gradient) shrinks by `scale`: scale both parts
-            # (parameters outside the preconditioner's blocks keep their plain gradient)
-            for p in self.policy.parameters():
-                if p.grad is not None:
-                    p.grad.mul_(scale)
-                buffer = self._momentum_buffer(p)
-                if buffer is not None:
-                    buffer.mul_(scale)
+            for group in self.parameter_groups:  # one clip per group: the critic's norm cannot shrink the actor's
+                th.nn.utils.clip_grad_norm_(group.parameters, self.max_grad_norm)
+            steps = self._natural_step(learning_rate)
+        measured_kl = 0.0
+        if steps is not None:
             self.policy.optimizer.step()
+            measured_kl = mean_policy_kl(self.policy, data.observations, old_distribution)
         else:
             warnings.warn("ACKTR: non-finite loss, factors or step; update skipped (weights unchanged)")
         self.policy.optimizer.zero_grad()
         self._n_updates += 1
 
+        policy_step = steps[0] if steps is not None else GroupStep(float("nan"), 0.0)
+        value_step = steps[-1] if steps is not None else GroupStep(float("nan"), 0.0)
         self.logger.record("train/policy_loss", policy_loss.item())
         self.logger.record("train/value_loss", value_loss.item())
         self.logger.record("train/entropy_loss", entropy_loss.item())
-        self.logger.record("train/kl_estimate", step_kl)
-        self.logger.record("train/step_scale", scale)
+        self.logger.record("train/kl_estimate", policy_step.kl_estimate)
+        self.logger.record("train/kl", measured_kl)
+        self.logger.record("train/step_scale", policy_step.scale)
+        self.logger.record("train/value_step_scale", value_step.scale)
         self.logger.record(
             "train/explained_variance",
             explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten()),
@@ -240,33 +323,72 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
             self.logger.record("train/std", th.exp(self.policy.log_std).mean().item())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
 
+    def _natural_step(self, learning_rate: float) -> list[GroupStep] | None:
+        """Replace the clipped gradients by the step to take, each group shrunk into its own trust region; None
+        (gradients left as they are) when the factors are unusable or a natural gradient or an estimate is not finite.
+
+        The whole heavy-ball step lr·(momentum·buffer + gradient) shrinks by the group's scale, so both parts are
+        scaled (parameters outside the preconditioner's blocks keep their plain gradient, scaled alike)."""
+        natural = self.kfac.natural_gradients()
+        if natural is None:
+            return None
+        steps = self._trust_region_steps(natural, learning_rate)
+        if steps is None:
+            return None
+        self.kfac.write_gradients(natural)
+        for group, step in zip(self.parameter_groups, steps):
+            for p in group.parameters:
+                if p.grad is not None:
+                    p.grad.mul_(step.scale)
+                buffer = self._momentum_buffer(p)
+                if buffer is not None:
+                    buffer.mul_(step.scale)
+        return steps
+
     def _momentum(self) -> float:
         return float(self.policy.optimizer.param_groups[0].get("momentum", 0.0))
 
     def _momentum_buffer(self, parameter: th.Tensor) -> th.Tensor | None:
         return self.policy.optimizer.state.get(parameter, {}).get("momentum_buffer")
 
-    def _trust_region_scale(self, natural: dict[str, th.Tensor], learning_rate: float) -> tuple[float, float]:
-        """(½ΔᵀF̂Δ of the unscaled step, the factor that keeps it within ``kl_clip``).
-
-        The step the optimizer takes is Δ = η·(μ·b + x): the natural gradient x = F̂⁻¹g plus momentum μ times the
-        momentum buffer b (the previous step / η). Bounding ½ηxᵀF̂x alone, as a step without momentum would, lets the
-        accumulated step grow ~1/(1 − μ) times past the region: with μ = 0.9 the LunarLander-v3 policy collapsed to
-        a deterministic one within 4k steps. ½ΔᵀF̂Δ sums the preconditioner's blocks; other parameters add nothing.
-        Returns a zero factor when the estimate is not finite.
-        """
+    def _trust_region_steps(self, natural: dict[str, th.Tensor], learning_rate: float) -> list[GroupStep] | None:
+        """The trust-region outcome of every parameter group, or None when a natural gradient or an estimate is not
+        finite (the update is then skipped as a whole)."""
         if not all(th.isfinite(m).all() for m in natural.values()):
-            return float("nan"), 0.0
+            return None
+        direction = self._step_direction(natural)
+        steps = []
+        for group in self.parameter_groups:
+            blocks = {name: direction[name] for name in group.blocks if name in direction}
+            step = self._trust_region_scale(blocks, learning_rate)
+            if step.scale == 0:
+                return None
+            steps.append(step)
+        return steps
+
+    def _step_direction(self, natural: dict[str, th.Tensor]) -> dict[str, th.Tensor]:
+        """Per block, the step the optimizer takes divided by η: μ·b + x, the natural gradient x = F̂⁻¹g plus momentum
+        μ times the momentum buffer b (the previous step / η).
+
+        Bounding ½η²xᵀF̂x alone, as a step without momentum would, lets the accumulated step grow ~1/(1 − μ) times past
+        the region: with μ = 0.9 the LunarLander-v3 policy collapsed to a deterministic one within 4k steps."""
         momentum = self._momentum()
-        direction = natural
-        if momentum > 0:
-            buffers = self.kfac.block_tensors(self._momentum_buffer)
-            direction = {name: x + momentum * buffers[name] if name in buffers else x for name, x in natural.items()}
+        if momentum == 0:
+            return natural
+        buffers = self.kfac.block_tensors(self._momentum_buffer)
+        return {name: x + momentum * buffers[name] if name in buffers else x for name, x in natural.items()}
+
+    def _trust_region_scale(self, direction: dict[str, th.Tensor], learning_rate: float) -> GroupStep:
+        """½ΔᵀF̂Δ of the scaled step Δ = η·scale·direction, F̂ with the current factors, and the scale that keeps it
+        within ``kl_clip``; a zero scale when the estimate is not finite. Parameters outside the blocks add nothing."""
         quadratic_kl = 0.5 * learning_rate**2 * self.kfac.quadratic_form(direction)
         if not (quadratic_kl >= 0 and math.isfinite(quadratic_kl)):
-            return float("nan"), 0.0
+            return GroupStep(float("nan"), 0.0)
         scale = min(1.0, (self.kl_clip / quadratic_kl) ** 0.5) if quadratic_kl > 0 else 1.0
-        return quadratic_kl * scale**2, scale
+        return GroupStep(quadratic_kl * scale**2, scale)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "parameter_groups"]  # rebuilt from the policy by _setup_model
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "kfac"], []

@@ -1,4 +1,7 @@
-"""K-FAC: a Kronecker-factored approximation of the Fisher for Linear and Conv2d layers (Martens & Grosse 2015).
+"""K-FAC: a Kronecker-factored approximation of the Fisher for Linear and Conv2d layers.
+
+Martens & Grosse, "Optimizing neural networks with Kronecker-factored approximate curvature", ICML 2015; for
+convolutions, Grosse & Martens, "A Kronecker-factored approximate Fisher matrix for convolution layers", ICML 2016.
 
 For a layer with input a (a constant 1 appended for the bias) and back-propagated output gradient g, the Fisher
 block of its weights is approximated by E[a aᵀ] ⊗ E[g gᵀ] =: A ⊗ G, so (A ⊗ G + λI)⁻¹ vec(∇W) is cheap in the
@@ -7,6 +10,9 @@ a loss whose targets are drawn from the model, e.g. actions sampled from the pol
 Parameters outside Linear/Conv2d layers are not preconditioned, unless their Fisher block is known exactly to be a
 constant times the identity (a diagonal Gaussian's state-independent log-std: 2·I); such *exact blocks* are given to
 the preconditioner and take part in every operation below like a layer.
+
+The preconditioning uses the eigendecompositions of the factors, refreshed every ``update_freq`` steps (they are the
+expensive part); the quadratic form vᵀF̂v that a trust region is measured with always uses the current factors.
 """
 
 from __future__ import annotations
@@ -106,7 +112,7 @@ class KFACPreconditioner:
         # the sampled-Fisher loss is a mean over the batch: scale back to per-sample output gradients
         g = _layer_output_grads(module, grad_output) * batch
         # A: mean over every (sample, position) row; G: summed over a sample's positions, then averaged over samples,
-        # so that A ⊗ G matches the Fisher of weights shared across positions (Grosse & Martens 2016, KFC). For a
+        # so that A ⊗ G matches the Fisher of weights shared across positions (KFC, see the module docstring). For a
         # Linear layer each sample is one row and both are plain means.
         a_cov = a.T @ a / a.shape[0]
         g_cov = g.T @ g / batch
@@ -174,20 +180,26 @@ class KFACPreconditioner:
         tensors.update({name: tensor_of(parameter) for name, (parameter, _) in self.exact_blocks.items()})
         return {name: t for name, t in tensors.items() if t is not None}
 
-    def quadratic_form(self, vectors: dict[str, th.Tensor]) -> float:
-        """vᵀF̂v for per-block tensors (as :meth:`block_tensors` gives them), with the damped factors of the last
-        refresh.
+    def block_parameters(self) -> dict[str, list[nn.Parameter]]:
+        """The parameters of every block (a layer's weight and bias, or the exact block's parameter)."""
+        blocks = {name: [p for p in (module.weight, module.bias) if p is not None] for name, module in self.modules.items()}
+        blocks.update({name: [parameter] for name, (parameter, _) in self.exact_blocks.items()})
+        return blocks
 
-        For v = F̂⁻¹g (what :meth:`natural_gradients` returns) this is vᵀg, computed in the same eigenbases.
+    def quadratic_form(self, vectors: dict[str, th.Tensor]) -> float:
+        """vᵀF̂v for per-block tensors (as :meth:`block_tensors` gives them), with the *current* damped factors.
+
+        For a layer, with V the (out, in[+1]) matrix of v: vec(V)ᵀ(A ⊗ G + λI)vec(V) = tr(Vᵀ G V A) + λ‖V‖²; for an
+        exact block, (f + λ)‖v‖². The preconditioner's eigenbases may be up to ``update_freq`` − 1 statistics updates
+        old; a trust region measured with them would bound the estimate of a stale curvature, not the step's.
         """
         total = 0.0
         for name, vector in vectors.items():
             if name in self.exact_blocks:
                 total += (self.exact_blocks[name][1] + self.damping) * float((vector**2).sum())
             else:
-                d_a, q_a, d_g, q_g = self.eigen[name]
-                rotated = q_g.T @ vector @ q_a
-                total += float((rotated**2 * (d_g[:, None] * d_a[None, :] + self.damping)).sum())
+                kronecker = (vector * (self.G[name] @ vector @ self.A[name])).sum()
+                total += float(kronecker) + self.damping * float((vector**2).sum())
         return total
 
     def write_gradients(self, natural: dict[str, th.Tensor]) -> None:
