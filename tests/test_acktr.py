@@ -157,6 +157,47 @@ def test_statistics_survive_save_load(tmp_path):
     assert loaded.kfac.n_stats_updates > model.kfac.n_stats_updates
 
 
+def test_kfac_state_is_flat_tensors_and_loads_like_a_module():
+    # SB3's save/load and set_parameters treat every saved state that is not an optimiser's as name -> tensor
+    model = filled_acktr()
+    state = model.kfac.state_dict()
+    assert all(isinstance(value, th.Tensor) for value in state.values())
+    assert {key.partition(".")[0] for key in state} == {"A", "G", "n_stats_updates", "n_preconditions"}
+    fresh = ACKTR("MlpPolicy", make_vec_env("CartPole-v1", n_envs=4, seed=0), n_steps=32, seed=0)
+    # strict: a missing key is an error, as torch's load_state_dict
+    with pytest.raises(RuntimeError, match="missing keys"):
+        fresh.kfac.load_state_dict(dict(list(state.items())[:-1]), strict=True)
+    fresh.kfac.load_state_dict(state)
+    for name in model.kfac.A:
+        assert th.equal(fresh.kfac.A[name], model.kfac.A[name]) and th.equal(fresh.kfac.G[name], model.kfac.G[name])
+    assert fresh.kfac.n_stats_updates == model.kfac.n_stats_updates
+    # not strict: what is given replaces what it names
+    name = next(iter(model.kfac.A))
+    fresh.kfac.load_state_dict({f"A.{name}": th.zeros_like(state[f"A.{name}"])}, strict=False)
+    assert th.equal(fresh.kfac.A[name], th.zeros_like(state[f"A.{name}"]))
+    # the nested form of earlier versions still loads
+    nested = {"A": dict(model.kfac.A), "G": dict(model.kfac.G), "n_stats_updates": 3, "n_preconditions": 2}
+    fresh.kfac.load_state_dict(nested)
+    assert th.equal(fresh.kfac.A[name], model.kfac.A[name]) and fresh.kfac.n_stats_updates == 3
+
+
+def test_policy_kwargs_stay_the_users_and_the_step_is_sgd_with_momentum(tmp_path):
+    policy_kwargs = dict(net_arch=[16])
+    model = ACKTR("MlpPolicy", make_vec_env("CartPole-v1", n_envs=2), n_steps=8, momentum=0.7, policy_kwargs=policy_kwargs)
+    assert model.policy_kwargs == dict(net_arch=[16])
+    assert isinstance(model.policy.optimizer, th.optim.SGD)
+    assert model.policy.optimizer.defaults["momentum"] == 0.7
+    model.save(tmp_path / "acktr.zip")
+    # SB3's load compares the policy_kwargs it is given with the saved ones
+    loaded = ACKTR.load(tmp_path / "acktr.zip", policy_kwargs=dict(net_arch=[16]))
+    assert isinstance(loaded.policy.optimizer, th.optim.SGD) and loaded.policy.optimizer.defaults["momentum"] == 0.7
+    # optimizer_kwargs without an optimizer_class are the SGD's; an optimizer_class of the user's is kept
+    sgd = ACKTR("MlpPolicy", "CartPole-v1", policy_kwargs=dict(optimizer_kwargs=dict(nesterov=True)))
+    assert sgd.policy.optimizer.defaults["nesterov"] and sgd.policy.optimizer.defaults["momentum"] == 0.9
+    adam = ACKTR("MlpPolicy", "CartPole-v1", policy_kwargs=dict(optimizer_class=th.optim.Adam))
+    assert isinstance(adam.policy.optimizer, th.optim.Adam)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "parameter"),
     [

@@ -334,6 +334,14 @@ def test_rollout_advantage_normalization_standardises_the_rollout_once(monkeypat
         PPG("MlpPolicy", cartpole(), advantage_normalization="batch", **SMALL)
 
 
+def test_recommends_the_cpu_for_mlp_policies_on_a_gpu():
+    # SB3 warns when an MLP policy is put on a GPU; PPG's MlpPolicy is PPGPolicy, not ActorCriticPolicy
+    model = PPG("MlpPolicy", cartpole(), **SMALL)
+    model.device = th.device("cuda")  # only the check reads it
+    with pytest.warns(UserWarning, match="primarily intended to run on the CPU"):
+        model._maybe_recommend_cpu()
+
+
 def test_clip_per_network_must_be_bool():
     with pytest.raises(TypeError, match="clip_per_network"):
         PPG("MlpPolicy", cartpole(), clip_per_network="yes", **SMALL)

@@ -8,6 +8,7 @@ import pytest
 import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.utils import ConstantSchedule, FloatSchedule
 
 import sb3_pgx.ppo_kl.ppo_kl as ppo_kl_module
 from sb3_pgx import AdaptiveKLPPO
@@ -120,6 +121,27 @@ def test_beta_survives_save_load_and_continues(tmp_path):
     assert loaded.beta == pytest.approx(4.0) and loaded.kl_coef == 1.0
     loaded.learn(128, reset_num_timesteps=False)
     assert loaded.beta == pytest.approx(8.0)
+
+
+def test_total_loss_is_logged_as_in_ppo():
+    # SB3's test_ppo_warnings reads train/loss after a rollout with a truncated minibatch of size 1 (63 + 1)
+    with pytest.warns(UserWarning, match="truncated mini-batch of size 1"):
+        model = AdaptiveKLPPO("MlpPolicy", "Pendulum-v1", n_steps=64, batch_size=63, n_epochs=2, seed=0)
+    model.learn(64)
+    logged = model.logger.name_to_value
+    assert "train/loss" in logged
+    assert np.isfinite(logged["train/loss"]) and logged["train/loss"] > 0  # Pendulum's value loss dominates
+
+
+def test_clip_range_schedule_survives_save_load(tmp_path):
+    # the default is no clipping (the paper's pure penalty); a given clip_range is SB3's portable schedule class
+    model = AdaptiveKLPPO("MlpPolicy", cartpole(), n_steps=64, batch_size=32, n_epochs=1, clip_range=0.2, seed=0)
+    model.learn(64)
+    model.save(tmp_path / "clip.zip")
+    for candidate in (model, AdaptiveKLPPO.load(tmp_path / "clip.zip", env=cartpole())):
+        assert isinstance(candidate.clip_range, FloatSchedule)
+        assert isinstance(candidate.clip_range.value_schedule, ConstantSchedule)
+        assert candidate.clip_range.value_schedule.val == 0.2
 
 
 @pytest.mark.parametrize(

@@ -177,10 +177,6 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         check_fraction("momentum", momentum, closed_above=False)
         check_fraction("gamma", gamma)
         check_fraction("gae_lambda", gae_lambda)
-        policy_kwargs = dict(policy_kwargs or {})
-        # the K-FAC step is applied by SGD with momentum
-        policy_kwargs.setdefault("optimizer_class", th.optim.SGD)
-        policy_kwargs.setdefault("optimizer_kwargs", dict(momentum=momentum))
         self.kfac_damping = kfac_damping
         self.stats_decay = stats_decay
         self.kfac_update_freq = kfac_update_freq
@@ -214,7 +210,7 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
             self._setup_model()
 
     def _setup_model(self) -> None:
-        super()._setup_model()
+        self._setup_policy_with_sgd()
         # A diagonal Gaussian's state-independent log-std has the exact Fisher block 2·I (E[(z² − 1)²] = 2 for
         # z ~ N(0, 1), whatever the state), so it takes its natural step inside the trust region like the layers.
         # With the raw gradient at K-FAC's learning rate, outside the region, the std of a Hopper-v5 policy grew to
@@ -226,6 +222,24 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
             self.policy, self.kfac_damping, self.stats_decay, self.kfac_update_freq, exact_blocks=exact_blocks
         )
         self.parameter_groups = self._make_parameter_groups()
+
+    def _setup_policy_with_sgd(self) -> None:
+        """SB3's setup, with the K-FAC step applied by SGD with ``momentum`` unless ``policy_kwargs`` names an
+        ``optimizer_class``; ``optimizer_kwargs`` given without one are SGD's.
+
+        The SGD is built here rather than added to ``policy_kwargs``, which stay exactly the user's: SB3's ``load``
+        compares the ``policy_kwargs`` it is given with the saved ones."""
+        user_kwargs = self.policy_kwargs
+        if "optimizer_class" in user_kwargs:
+            super()._setup_model()
+            return
+        self.policy_kwargs = {key: value for key, value in user_kwargs.items() if key != "optimizer_kwargs"}
+        try:
+            super()._setup_model()
+        finally:
+            self.policy_kwargs = user_kwargs
+        sgd_kwargs = {"momentum": self.momentum, **user_kwargs.get("optimizer_kwargs", {})}
+        self.policy.optimizer = th.optim.SGD(self.policy.parameters(), lr=self.lr_schedule(1), **sgd_kwargs)
 
     def _make_parameter_groups(self) -> list[ParameterGroup]:
         """[actor, critic] when they share no parameter, else one joint group (the actor's or joint group first)."""

@@ -217,17 +217,48 @@ class KFACPreconditioner:
                 weight.grad = matrix.reshape(weight.shape).contiguous()
 
     # ------------------------------------------------------------------ persistence
-    def state_dict(self) -> dict[str, Any]:
-        return {
-            "A": dict(self.A),
-            "G": dict(self.G),
-            "n_stats_updates": self.n_stats_updates,
-            "n_preconditions": self.n_preconditions,
-        }
+    def _check_keys(self, keys: set[str]) -> None:
+        """RuntimeError unless ``keys`` are a complete state of this object (see :meth:`load_state_dict`)."""
+        expected = set(self.state_dict())
+        if not self.A:  # no statistics yet: any complete set of layers is acceptable
+            layers = {key.partition(".")[2] for key in keys if key.startswith(("A.", "G."))}
+            expected |= {f"{kind}.{name}" for name in layers for kind in ("A", "G")}
+        unknown = {key for key in keys if key.partition(".")[2] not in self.modules and key.startswith(("A.", "G."))}
+        missing, unexpected = sorted(expected - keys), sorted((keys - expected) | unknown)
+        if missing or unexpected:
+            raise RuntimeError(f"K-FAC state does not match: missing keys {missing}, unexpected keys {unexpected}")
+
+
+    def state_dict(self) -> dict[str, th.Tensor]:
+        """Flat name -> tensor map (``A.<layer>``, ``G.<layer>``, the counters as 0-d float tensors), the form SB3's
+        ``save``/``load``/``set_parameters`` expect of every saved state that is not an optimiser's."""
+        state = {f"A.{name}": a for name, a in self.A.items()}
+        state.update({f"G.{name}": g for name, g in self.G.items()})
+        state["n_stats_updates"] = th.tensor(float(self.n_stats_updates))
+        state["n_preconditions"] = th.tensor(float(self.n_preconditions))
+        return state
 
     def load_state_dict(self, state: dict[str, Any], strict: bool = True) -> None:
-        self.A = {k: v.clone() for k, v in state["A"].items()}
-        self.G = {k: v.clone() for k, v in state["G"].items()}
-        self.n_stats_updates = int(state["n_stats_updates"])
-        self.n_preconditions = int(state["n_preconditions"])
+        """Load :meth:`state_dict`'s form (or the nested ``{"A": {...}, "G": {...}, ...}`` of earlier versions).
+
+        As ``torch.nn.Module.load_state_dict``: with ``strict`` the keys must be exactly this object's (its current
+        ones, or, before any statistics update, both counters and an A and G factor for each layer named), else a
+        ``RuntimeError`` names the difference; without ``strict`` what is given replaces what it names and the rest
+        is kept."""
+        if isinstance(state.get("A"), dict):  # earlier versions' nested form
+            state = {
+                **{f"A.{k}": v for k, v in state["A"].items()},
+                **{f"G.{k}": v for k, v in state["G"].items()},
+                **{k: state[k] for k in ("n_stats_updates", "n_preconditions") if k in state},
+            }
+        if strict:
+            self._check_keys(set(state))
+        for key, value in state.items():
+            kind, _, name = key.partition(".")
+            if kind in ("A", "G") and name in self.modules:
+                getattr(self, kind)[name] = th.as_tensor(value).clone()
+        if "n_stats_updates" in state:
+            self.n_stats_updates = int(state["n_stats_updates"])
+        if "n_preconditions" in state:
+            self.n_preconditions = int(state["n_preconditions"])
         self.eigen = {}  # recomputed from the loaded factors at the next step

@@ -241,6 +241,10 @@ class PPG(ClassNamedLearn, PPO):
         if _init_setup_model:
             self._setup_model()
 
+    def _maybe_recommend_cpu(self, mlp_class_name: str = "PPGPolicy") -> None:
+        # SB3 recommends the CPU for MLP policies by the policy's class name; PPG's MlpPolicy is PPGPolicy
+        super()._maybe_recommend_cpu(mlp_class_name)
+
     def _setup_model(self) -> None:
         super()._setup_model()
         self.aux_lr_schedule = FloatSchedule(self.aux_learning_rate)

@@ -221,6 +221,7 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
         rollout = next(self.rollout_buffer.get(batch_size=None))
         old = policy_snapshot(self.policy, rollout.observations)  # π_old: the policy that collected the rollout
         surrogates, kls, value_losses, entropy_losses, clip_fractions, approx_kls = [], [], [], [], [], []
+        last_loss: float | None = None  # the last minibatch's total loss, logged as train/loss like PPO's
         beta_used = self.beta
         continue_training = True
         for epoch in range(self.n_epochs):
@@ -243,6 +244,7 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
                         print(f"Early stopping at step {epoch} due to reaching max kl: {approx_kl:.2f}")
                     break
                 loss = terms.loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+                last_loss = loss.item()
                 self.policy.optimizer.zero_grad()
                 if th.isfinite(loss):
                     loss.backward()
@@ -271,6 +273,8 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
         record_mean(self.logger, "train/value_loss", value_losses)
         record_mean(self.logger, "train/entropy_loss", entropy_losses)
         record_mean(self.logger, "train/approx_kl", approx_kls)
+        if last_loss is not None:
+            self.logger.record("train/loss", last_loss)
         if clip_range is not None:
             record_mean(self.logger, "train/clip_fraction", clip_fractions)
             self.logger.record("train/clip_range", clip_range)
