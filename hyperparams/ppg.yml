@@ -25,6 +25,9 @@ CartPole-v1:
   aux_batch_size: 128
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=nn.Tanh)"
 
+# LunarLander-v3: rl-zoo3's PPO rollout. Re-checked with per-network gradient clipping (3 seeds, 1M steps:
+# 264.5 +/- 9.4 vs PPO's 253.5 +/- 4.5, benchmarks/results/ppg_lunarlander.md); larger policy-phase minibatches
+# (512, 2048: 8 per epoch as the reference code) ended lower on seed 0 (247.6, 194.1 vs 251.2).
 LunarLander-v3:
   n_envs: 16
   n_timesteps: !!float 1e6
