@@ -191,11 +191,31 @@ def test_policy_kwargs_stay_the_users_and_the_step_is_sgd_with_momentum(tmp_path
     # SB3's load compares the policy_kwargs it is given with the saved ones
     loaded = ACKTR.load(tmp_path / "acktr.zip", policy_kwargs=dict(net_arch=[16]))
     assert isinstance(loaded.policy.optimizer, th.optim.SGD) and loaded.policy.optimizer.defaults["momentum"] == 0.7
-    # optimizer_kwargs without an optimizer_class are the SGD's; an optimizer_class of the user's is kept
-    sgd = ACKTR("MlpPolicy", "CartPole-v1", policy_kwargs=dict(optimizer_kwargs=dict(nesterov=True)))
-    assert sgd.policy.optimizer.defaults["nesterov"] and sgd.policy.optimizer.defaults["momentum"] == 0.9
+    assert loaded.policy.optimizer_class is th.optim.SGD  # what the policy says it uses is what it uses
     adam = ACKTR("MlpPolicy", "CartPole-v1", policy_kwargs=dict(optimizer_class=th.optim.Adam))
     assert isinstance(adam.policy.optimizer, th.optim.Adam)
+
+
+@pytest.mark.parametrize(
+    "policy_kwargs",
+    [
+        dict(optimizer_kwargs=dict(momentum=0.5)),  # SGD's keywords belong to ACKTR's own `momentum`
+        dict(optimizer_class=th.optim.SGD, optimizer_kwargs=dict(momentum=0.9, nesterov=True)),
+        dict(optimizer_class=th.optim.SGD, optimizer_kwargs=dict(momentum=0.9, weight_decay=1e-4)),
+    ],
+)
+def test_optimizer_kwargs_the_trust_region_does_not_model_raise(policy_kwargs):
+    with pytest.raises(ValueError, match="optimizer_kwargs"):
+        ACKTR("MlpPolicy", "CartPole-v1", policy_kwargs=policy_kwargs)
+
+
+def test_a_critic_reading_actor_layers_shares_the_policys_region():
+    # PPG's single-network policy feeds the value head from the policy trunk: one joint region and clip
+    from sb3_pgx.ppg.policies import PPGPolicy
+
+    shared = ACKTR(PPGPolicy, "CartPole-v1", policy_kwargs=dict(arch="shared"))
+    assert shared.shares_actor_critic_parameters
+    assert not ACKTR("MlpPolicy", "CartPole-v1").shares_actor_critic_parameters
 
 
 @pytest.mark.parametrize(

@@ -13,7 +13,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from sb3_pgx import PPG
 from sb3_pgx.common.distributions import kl_divergence
 from sb3_pgx.common.natural import actor_parameters
-from sb3_pgx.ppg.policies import ARCHITECTURES, PPGPolicy
+from sb3_pgx.ppg.policies import PPGPolicy
 from tests.envs import ACTION_SPACES, ToyEnv
 
 SMALL = dict(n_steps=64, batch_size=32)
@@ -36,10 +36,11 @@ def _ppo_and_ppg(ppo_policy, ppo_policy_kwargs, ppg_kwargs, **common):
 
 
 def _same_parameters(ppo, ppg) -> bool:
-    ppg_params = ppg.policy.state_dict()
-    shared = [key for key in ppo.policy.state_dict() if key in ppg_params]
-    assert len(shared) > 4
-    return all(th.equal(ppg_params[key], ppo.policy.state_dict()[key]) for key in shared)
+    # PPG's policy has the auxiliary head on top of SB3's layers (PPO on PPGPolicy has it too, unused)
+    ppo_params = {k: v for k, v in ppo.policy.state_dict().items() if not k.startswith("aux_value_net.")}
+    ppg_params = {k: v for k, v in ppg.policy.state_dict().items() if not k.startswith("aux_value_net.")}
+    assert set(ppg_params) == set(ppo_params) and len(ppo_params) > 4
+    return all(th.equal(ppg_params[key], ppo_params[key]) for key in ppo_params)
 
 
 @pytest.mark.parametrize(
@@ -49,6 +50,8 @@ def _same_parameters(ppo, ppg) -> bool:
         (PPGPolicy, {"arch": "shared"}, {"arch": "shared"}),
         # two networks, clipped jointly as SB3's PPO does
         ("MlpPolicy", {"share_features_extractor": False}, {"arch": "dual", "clip_per_network": False}),
+        # stock PPO("MlpPolicy"): SB3's shared-extractor layout
+        ("MlpPolicy", {}, {"arch": "shared_extractor", "clip_per_network": False}),
     ],
 )
 def test_degenerates_to_ppo_parameter_for_parameter(ppo_policy, ppo_policy_kwargs, ppg_kwargs):
@@ -105,7 +108,7 @@ def test_max_grad_norm_none_does_not_clip(monkeypatch):
     assert _total_norm(free) > 1e-3
 
 
-@pytest.mark.parametrize("arch", ARCHITECTURES)
+@pytest.mark.parametrize("arch", ["dual", "shared", "detach"])
 def test_mlp_architectures(arch):
     model = PPG("MlpPolicy", cartpole(), arch=arch, **SMALL)
     policy = model.policy
@@ -122,14 +125,20 @@ def test_mlp_architectures(arch):
         assert trunk_grad and not value_layers
     else:
         assert not trunk_grad and not value_layers
-    groups = policy.network_parameters()
-    assert len(groups) == (1 if arch == "shared" else 2)
-    assert sum(len(group) for group in groups) == len(list(policy.parameters()))
+    groups = [{id(p) for p in group} for group in policy.network_parameters()]
+    aux_head, value_head = policy.aux_value_net.weight, policy.value_net.weight
+    if arch == "shared":
+        assert len(groups) == 1 and len(groups[0]) == len(list(policy.parameters()))
+    else:
+        # the policy network with the auxiliary head, and the value network, each clipped on its own
+        assert len(groups) == 2
+        assert id(aux_head) in groups[0] and id(policy.action_net.weight) in groups[0] and id(value_head) in groups[1]
+        assert all(id(p) in groups[0] for p in trunk) and not groups[0] & groups[1]
 
 
 def test_mlp_architectures_train_differently():
     final = {}
-    for arch in ARCHITECTURES:
+    for arch in ("dual", "shared", "detach"):
         model = PPG("MlpPolicy", cartpole(seed=1), arch=arch, n_policy_iterations=1, n_aux_epochs=1, seed=1, **SMALL)
         model.learn(256)
         final[arch] = model.policy.action_net.weight.detach().clone()
@@ -326,10 +335,21 @@ def test_rollout_advantage_normalization_standardises_the_rollout_once(monkeypat
         seen.append(self.rollout_buffer.advantages.copy())
         original(self, optimizer, loss)
 
+    import sb3_pgx.ppg.ppg as ppg_module
+
+    real_normalized = ppg_module.normalized
+    minibatch_flags = []
+
+    def spy_normalized(advantages, enabled):
+        minibatch_flags.append(enabled)
+        return real_normalized(advantages, enabled)
+
     monkeypatch.setattr(PPG, "_optimizer_step", spy)
+    monkeypatch.setattr(ppg_module, "normalized", spy_normalized)
     model._train_policy_phase()
     # standardised over the whole rollout before the first step; minibatches are then not re-standardised
     assert abs(seen[0].mean()) < 1e-5 and abs(seen[0].std() - 1) < 1e-4
+    assert minibatch_flags and not any(minibatch_flags)
     with pytest.raises(ValueError, match="advantage_normalization"):
         PPG("MlpPolicy", cartpole(), advantage_normalization="batch", **SMALL)
 
@@ -347,10 +367,51 @@ def test_clip_per_network_must_be_bool():
         PPG("MlpPolicy", cartpole(), clip_per_network="yes", **SMALL)
 
 
-def test_share_features_extractor_alone_selects_the_shared_arch():
-    # SB3's keyword for one network, as PPO users pass it
+def test_share_features_extractor_alone_selects_sb3s_layout():
+    # SB3's keyword, as PPO users pass it: one features extractor, separate MLPs
     model = PPG("MlpPolicy", cartpole(), policy_kwargs=dict(share_features_extractor=True), **SMALL)
-    assert model.arch == "shared" and model.policy.share_features_extractor
+    assert model.arch == "shared_extractor" and model.policy.share_features_extractor
+    assert len(list(model.policy.mlp_extractor.value_net.parameters())) > 0
+
+
+def _as_saved_by_version_0_1(path, arch: str) -> None:
+    """Rewrite a saved PPG zip's data as sb3-pgx 0.1 wrote it: no clip_per_network, its arch name."""
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(path) as archive:
+        files = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(files["data"])
+    for key in ("clip_per_network", "advantage_normalization", "aux_optimizer_kwargs"):
+        data.pop(key)
+    data["arch"] = arch
+    data["policy_kwargs"]["arch"] = arch
+    files["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, content in files.items():
+            archive.writestr(name, content)
+
+
+@pytest.mark.parametrize("arch", ["shared", "detach"])
+def test_loads_mlp_models_saved_by_version_0_1(tmp_path, arch):
+    # 0.1's MLP "shared"/"detach" were SB3's shared-extractor layout with one joint clipping norm
+    model = PPG("MlpPolicy", cartpole(), arch="shared_extractor", clip_per_network=False, **SMALL)
+    model.learn(128)
+    model.save(tmp_path / "old.zip")
+    _as_saved_by_version_0_1(tmp_path / "old.zip", arch)
+    with pytest.warns(UserWarning, match="saved by sb3-pgx 0.1"):
+        loaded = PPG.load(tmp_path / "old.zip", env=cartpole())
+    assert loaded.arch == "shared_extractor" and loaded.clip_per_network is False
+    obs = model.env.observation_space.sample()[None]
+    assert np.array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    loaded.learn(128, reset_num_timesteps=False)
+
+
+def test_models_saved_by_this_version_load_without_overrides(tmp_path):
+    model = PPG("MlpPolicy", cartpole(), arch="shared", **SMALL)
+    model.save(tmp_path / "new.zip")
+    loaded = PPG.load(tmp_path / "new.zip")
+    assert loaded.arch == "shared" and loaded.clip_per_network is True
 
 
 def test_non_integer_epochs_raise_type_error():

@@ -52,20 +52,28 @@ class GroupStep(NamedTuple):
     scale: float
 
 
-def value_path_parameters(policy: ActorCriticPolicy) -> list[nn.Parameter]:
-    """Parameters the value prediction is computed from: the value features extractor (the shared one when the
-    extractor is shared), the value MLP and the value head. A custom MLP extractor without a ``value_net`` counts
-    as a whole (so that a layer it might share with the actor is not missed)."""
-    value_mlp = getattr(policy.mlp_extractor, "value_net", policy.mlp_extractor)
-    modules: list[nn.Module] = [policy.vf_features_extractor, value_mlp, policy.value_net]
-    return [p for m in modules for p in m.parameters()]
+def critic_shares_actor_parameters(policy: ActorCriticPolicy, observation_space: spaces.Space) -> bool:
+    """Whether the value prediction depends on a parameter that also shapes the action distribution (e.g. CnnPolicy's
+    shared NatureCNN, or any extractor whose critic path runs through actor layers; MlpPolicy's shared
+    FlattenExtractor has no parameters). Asked of autograd on a sampled observation, so custom extractors count too."""
+    obs, _ = policy.obs_to_tensor(observation_space.sample())
+    actor = actor_parameters(policy)
+    grads = th.autograd.grad(policy.predict_values(obs).sum(), actor, allow_unused=True)
+    return any(grad is not None for grad in grads)
 
 
-def critic_shares_actor_parameters(policy: ActorCriticPolicy) -> bool:
-    """Whether the value prediction reads a parameter that also shapes the action distribution (e.g. CnnPolicy's
-    shared NatureCNN; MlpPolicy's shared FlattenExtractor has no parameters)."""
-    actor = {id(p) for p in actor_parameters(policy)}
-    return any(id(p) in actor for p in value_path_parameters(policy))
+def check_optimizer_kwargs(policy_kwargs: dict[str, Any]) -> None:
+    """ACKTR's trust region models the step of SGD with plain heavy-ball momentum, η·(μ·buffer + F̂⁻¹g)."""
+    optimizer_kwargs = policy_kwargs.get("optimizer_kwargs") or {}
+    optimizer_class = policy_kwargs.get("optimizer_class")
+    if optimizer_kwargs and optimizer_class is None:
+        raise ValueError(
+            "policy_kwargs['optimizer_kwargs'] needs an 'optimizer_class': ACKTR applies its step by SGD with "
+            "momentum=`momentum` (set that keyword), or name the optimizer the keywords are for"
+        )
+    unmodelled = sorted(key for key in ("nesterov", "dampening", "weight_decay") if optimizer_kwargs.get(key))
+    if optimizer_class is th.optim.SGD and unmodelled:
+        raise ValueError(f"policy_kwargs['optimizer_kwargs'] {unmodelled}: ACKTR's trust region models plain momentum SGD")
 
 
 class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
@@ -177,6 +185,7 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
         check_fraction("momentum", momentum, closed_above=False)
         check_fraction("gamma", gamma)
         check_fraction("gae_lambda", gae_lambda)
+        check_optimizer_kwargs(policy_kwargs or {})
         self.kfac_damping = kfac_damping
         self.stats_decay = stats_decay
         self.kfac_update_freq = kfac_update_freq
@@ -225,25 +234,22 @@ class ACKTR(ClassNamedLearn, OnPolicyAlgorithm):
 
     def _setup_policy_with_sgd(self) -> None:
         """SB3's setup, with the K-FAC step applied by SGD with ``momentum`` unless ``policy_kwargs`` names an
-        ``optimizer_class``; ``optimizer_kwargs`` given without one are SGD's.
+        ``optimizer_class``.
 
-        The SGD is built here rather than added to ``policy_kwargs``, which stay exactly the user's: SB3's ``load``
-        compares the ``policy_kwargs`` it is given with the saved ones."""
+        The SGD is given to the policy only while it is built: ``policy_kwargs`` stay exactly the user's, as SB3's
+        ``load`` compares the ``policy_kwargs`` it is given with the saved ones."""
         user_kwargs = self.policy_kwargs
-        if "optimizer_class" in user_kwargs:
-            super()._setup_model()
-            return
-        self.policy_kwargs = {key: value for key, value in user_kwargs.items() if key != "optimizer_kwargs"}
+        if "optimizer_class" not in user_kwargs:
+            sgd = dict(optimizer_class=th.optim.SGD, optimizer_kwargs=dict(momentum=self.momentum))
+            self.policy_kwargs = {**user_kwargs, **sgd}
         try:
             super()._setup_model()
         finally:
             self.policy_kwargs = user_kwargs
-        sgd_kwargs = {"momentum": self.momentum, **user_kwargs.get("optimizer_kwargs", {})}
-        self.policy.optimizer = th.optim.SGD(self.policy.parameters(), lr=self.lr_schedule(1), **sgd_kwargs)
 
     def _make_parameter_groups(self) -> list[ParameterGroup]:
         """[actor, critic] when they share no parameter, else one joint group (the actor's or joint group first)."""
-        if critic_shares_actor_parameters(self.policy):
+        if critic_shares_actor_parameters(self.policy, self.observation_space):
             return [ParameterGroup(list(self.policy.parameters()), list(self.kfac.block_parameters()))]
         groups = []
         for parameters in (actor_parameters(self.policy), critic_parameters(self.policy)):

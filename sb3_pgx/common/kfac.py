@@ -228,14 +228,14 @@ class KFACPreconditioner:
         if missing or unexpected:
             raise RuntimeError(f"K-FAC state does not match: missing keys {missing}, unexpected keys {unexpected}")
 
-
     def state_dict(self) -> dict[str, th.Tensor]:
-        """Flat name -> tensor map (``A.<layer>``, ``G.<layer>``, the counters as 0-d float tensors), the form SB3's
-        ``save``/``load``/``set_parameters`` expect of every saved state that is not an optimiser's."""
+        """Flat name -> tensor map (``A.<layer>``, ``G.<layer>``, the counters as 0-d float64 tensors, exact to
+        2⁵³), the form SB3's ``save``/``load``/``set_parameters`` expect of every saved state that is not an
+        optimiser's."""
         state = {f"A.{name}": a for name, a in self.A.items()}
         state.update({f"G.{name}": g for name, g in self.G.items()})
-        state["n_stats_updates"] = th.tensor(float(self.n_stats_updates))
-        state["n_preconditions"] = th.tensor(float(self.n_preconditions))
+        state["n_stats_updates"] = th.tensor(self.n_stats_updates, dtype=th.float64)
+        state["n_preconditions"] = th.tensor(self.n_preconditions, dtype=th.float64)
         return state
 
     def load_state_dict(self, state: dict[str, Any], strict: bool = True) -> None:

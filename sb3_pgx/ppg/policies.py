@@ -12,6 +12,8 @@ Architectures (``arch``), as in the paper's section 3 and the reference code (op
   value and auxiliary heads; the value loss also trains the trunk.
 * ``"detach"``: the same single network, but the value head sees the trunk's output through ``detach()``, so only
   policy-side losses (clipped surrogate, auxiliary value, clone KL) shape it.
+* ``"shared_extractor"``: SB3's ``share_features_extractor=True`` layout (SB3 PPO's default): one features extractor,
+  separate policy and value MLPs. With ``MlpPolicy`` (whose extractor has no parameters) it is two networks.
 
 For ``"shared"`` and ``"detach"`` the trunk is ``net_arch`` when it is a list, or its ``pi`` layers when it is a
 dict (a ``vf`` entry must then equal ``pi``). With ``CnnPolicy``'s default ``net_arch=[]`` the trunk is the CNN.
@@ -32,13 +34,14 @@ from torch import nn
 from sb3_pgx.common.natural import actor_parameters
 from sb3_pgx.common.utils import actor_critic_forward
 
-ARCHITECTURES = ("dual", "shared", "detach")
+ARCHITECTURES = ("dual", "shared", "detach", "shared_extractor")
 
 
 def resolve_arch(arch: str | None, share_features_extractor: bool | None) -> str:
-    """``arch`` checked, or chosen from SB3's ``share_features_extractor`` when ``None``."""
+    """``arch`` checked, or chosen from SB3's ``share_features_extractor`` when ``None`` (``True``: SB3's layout,
+    ``"shared_extractor"``)."""
     if arch is None:
-        return "shared" if share_features_extractor else "dual"
+        return "shared_extractor" if share_features_extractor else "dual"
     if arch not in ARCHITECTURES:
         raise ValueError(f"arch must be one of {ARCHITECTURES}, got {arch!r}")
     return arch
@@ -97,10 +100,10 @@ class PPGPolicy(ActorCriticPolicy):
     Accepts every keyword of :class:`~stable_baselines3.common.policies.ActorCriticPolicy`, plus:
 
     :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (one network with action, value
-        and auxiliary heads, trained by every loss) or ``"detach"`` (one network, value head on the detached trunk);
-        see the module docstring. ``None``: ``"shared"`` when ``share_features_extractor=True`` is given (SB3's
-        keyword for one network), ``"dual"`` otherwise. ``share_features_extractor`` follows from it and must not
-        contradict it.
+        and auxiliary heads, trained by every loss), ``"detach"`` (one network, value head on the detached trunk) or
+        ``"shared_extractor"`` (SB3's shared features extractor with separate MLPs); see the module docstring.
+        ``None``: ``"shared_extractor"`` when ``share_features_extractor=True`` is given, ``"dual"`` otherwise.
+        ``share_features_extractor`` follows from it and must not contradict it.
     """
 
     def __init__(
@@ -118,7 +121,8 @@ class PPGPolicy(ActorCriticPolicy):
         if share_features_extractor is not None and share_features_extractor != shared:
             raise ValueError(
                 f"share_features_extractor={share_features_extractor} contradicts arch={arch!r}: "
-                "use arch='dual' for separate networks, 'shared' or 'detach' for a shared features extractor"
+                "use arch='dual' for separate networks, 'shared', 'detach' or 'shared_extractor' for a shared features "
+                "extractor"
             )
         self.arch = arch
         super().__init__(  # type: ignore[misc]
@@ -131,7 +135,7 @@ class PPGPolicy(ActorCriticPolicy):
         return data
 
     def _build_mlp_extractor(self) -> None:
-        if self.arch == "dual":
+        if self.arch in ("dual", "shared_extractor"):
             self.mlp_extractor = MlpExtractor(
                 self.features_dim, net_arch=self.net_arch, activation_fn=self.activation_fn, device=self.device
             )
@@ -146,9 +150,11 @@ class PPGPolicy(ActorCriticPolicy):
 
     def network_parameters(self) -> list[list[nn.Parameter]]:
         """The parameters of each network, for gradient clipping per network: ``[policy network (with the
-        auxiliary head), value network]`` for ``"dual"`` and ``"detach"`` (whose value head takes no gradient into
-        the trunk), one group with every parameter for ``"shared"``."""
-        if self.arch == "shared":
+        auxiliary head), value network]`` for ``"dual"``, ``"detach"`` (whose value head takes no gradient into
+        the trunk) and ``"shared_extractor"`` with a parameter-free extractor; one group with every parameter for
+        ``"shared"`` and for ``"shared_extractor"`` with a trained extractor (a CNN), whose parameters both losses
+        train."""
+        if self.arch == "shared" or (self.arch == "shared_extractor" and any(self.features_extractor.parameters())):
             return [list(self.parameters())]
         policy_side = {id(p): p for p in [*actor_parameters(self), *self.aux_value_net.parameters()]}
         value_side = [p for p in self.parameters() if id(p) not in policy_side]

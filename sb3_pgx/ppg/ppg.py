@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+import pathlib
 import warnings
 from typing import Any, ClassVar
 
@@ -9,6 +11,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import FloatSchedule, explained_variance, update_learning_rate
 from torch.nn import functional as F
@@ -48,10 +51,12 @@ class PPG(ClassNamedLearn, PPO):
     policy's step. The reference code (openai/phasic-policy-gradient ``ppg.py``) does not clip at all
     (``max_grad_norm=None``); SB3's PPO clips one norm over every parameter (``clip_per_network=False``).
 
-    With ``arch="shared"`` (one network, so one clipping group), ``n_epochs == n_value_epochs``,
-    ``n_aux_epochs=0`` and ``target_kl=None``, PPG performs exactly the updates of SB3's PPO on the same policy
-    network (same seed, same parameters). With ``target_kl`` set they differ after an early stop: SB3's PPO then
-    ends the whole iteration, PPG stops only the policy epochs and keeps the value epochs (E_V counts on its own).
+    With ``n_epochs == n_value_epochs``, ``n_aux_epochs=0``, ``target_kl=None`` and one clipping group, PPG performs
+    exactly the updates of SB3's PPO on the same policy network (same seed, same parameters): stock
+    ``PPO("MlpPolicy")`` is ``arch="shared_extractor", clip_per_network=False`` (SB3's default layout), and
+    ``arch="shared"`` (one group by construction) is PPO on PPG's single-network policy. With ``target_kl`` set
+    they differ after an early stop: SB3's PPO then ends the whole iteration, PPG stops only the policy epochs and
+    keeps the value epochs (E_V counts on its own).
 
     :param policy: The policy model to use (MlpPolicy, CnnPolicy, MultiInputPolicy, or a ``PPGPolicy`` subclass)
     :param env: The environment to learn from (if registered in Gym, can be str)
@@ -93,11 +98,12 @@ class PPG(ClassNamedLearn, PPO):
         the same on LunarLander (returns in the hundreds) as on Procgen (normalised rewards); without it the
         auxiliary loss swamps the clone KL unless rewards are normalised. The true value head always fits raw targets.
     :param arch: ``"dual"`` (separate policy and value networks), ``"shared"`` (one network with action, value and
-        auxiliary heads) or ``"detach"`` (one network, value head on the detached trunk); see
-        :mod:`sb3_pgx.ppg.policies`. ``None``: ``"shared"`` if ``policy_kwargs`` sets SB3's
-        ``share_features_extractor=True``, else ``"dual"``
+        auxiliary heads), ``"detach"`` (one network, value head on the detached trunk) or ``"shared_extractor"`` (SB3's
+        shared features extractor with separate MLPs); see :mod:`sb3_pgx.ppg.policies`. ``None``:
+        ``"shared_extractor"`` if ``policy_kwargs`` sets SB3's ``share_features_extractor=True``, else ``"dual"``
     :param clip_per_network: Clip the policy network's and the value network's gradients separately (default),
-        or, ``False``, one norm over all parameters as SB3's PPO (with ``arch="shared"`` both are the same)
+        or, ``False``, one norm over all parameters as SB3's PPO (with ``arch="shared"``, or ``"shared_extractor"``
+        with a CNN, there is one network and both are the same)
     :param stats_window_size: Window size for the rollout logging (episodes)
     :param tensorboard_log: The log location for tensorboard (if None, no logging)
     :param policy_kwargs: Additional arguments passed to the policy on creation
@@ -250,6 +256,8 @@ class PPG(ClassNamedLearn, PPO):
         self.aux_lr_schedule = FloatSchedule(self.aux_learning_rate)
         self.aux_optimizer = th.optim.Adam(self.policy.parameters(), lr=self.aux_lr_schedule(1), **self.aux_optimizer_kwargs)
         self.aux_buffer = AuxiliaryBuffer(device=self.device)
+        # the parameter groups whose gradients are clipped separately (one group: SB3's joint norm)
+        self.clipping_groups = self.policy.network_parameters() if self.clip_per_network else [list(self.policy.parameters())]
 
     def train(self) -> None:
         """One policy-phase iteration on the current rollout; every N_pi-th call ends with an auxiliary phase."""
@@ -390,12 +398,6 @@ class PPG(ClassNamedLearn, PPO):
         self.logger.record("train/n_aux_phases", self._n_aux_phases)
 
     # ------------------------------------------------------------------ helpers
-    def _clipping_groups(self) -> list[list[th.nn.Parameter]]:
-        """The parameter groups whose gradient norms are clipped separately."""
-        if self.clip_per_network:
-            return self.policy.network_parameters()
-        return [list(self.policy.parameters())]
-
     def _optimizer_step(self, optimizer: th.optim.Optimizer, loss: th.Tensor) -> None:
         """Gradient step with clipping per group; a non-finite loss or gradient skips the step (weights untouched)."""
         optimizer.zero_grad()
@@ -404,7 +406,7 @@ class PPG(ClassNamedLearn, PPO):
             return
         loss.backward()
         max_norm = float("inf") if self.max_grad_norm is None else self.max_grad_norm
-        for group in self._clipping_groups():
+        for group in self.clipping_groups:
             grad_norm = th.nn.utils.clip_grad_norm_(group, max_norm)
             if not th.isfinite(grad_norm):
                 optimizer.zero_grad()
@@ -415,8 +417,63 @@ class PPG(ClassNamedLearn, PPO):
     def _excluded_save_params(self) -> list[str]:
         # The auxiliary buffer holds raw observations of up to N_pi rollouts; like SB3's rollout buffer it is
         # not saved. After loading, the current phase continues with the rollouts collected from then on.
-        return [*super()._excluded_save_params(), "aux_buffer", "aux_lr_schedule"]
+        return [*super()._excluded_save_params(), "aux_buffer", "aux_lr_schedule", "clipping_groups"]
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> PPG:
+        """SB3's ``load``; a model saved by sb3-pgx 0.1 (before per-network clipping) keeps its behaviour where it
+        can (see :func:`earlier_version_overrides`)."""
+        overrides = earlier_version_overrides(path, device)
+        # a saved entry is replaced through custom_objects; one the zip lacks is set as a keyword
+        missing = {key: overrides.pop(key) for key in ("clip_per_network",) if key in overrides}
+        return super().load(  # type: ignore[return-value]
+            path,
+            env=env,
+            device=device,
+            custom_objects={**overrides, **(custom_objects or {})},
+            print_system_info=print_system_info,
+            force_reset=force_reset,
+            **{**missing, **kwargs},
+        )
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, torch_vars = super()._get_torch_save_params()
         return [*state_dicts, "aux_optimizer"], torch_vars
+
+
+def earlier_version_overrides(path: str | pathlib.Path | io.BufferedIOBase, device: th.device | str = "cpu") -> dict[str, Any]:
+    """What a zip saved by sb3-pgx 0.1 needs to load and train as it did (empty for later zips).
+
+    Such a zip has no ``clip_per_network``: it clipped one joint norm, so ``clip_per_network=False``. Its
+    ``"shared"`` and ``"detach"`` MLP policies were SB3's shared-features-extractor layout with separate MLPs (the
+    extractor had no parameters, so ``"detach"`` detached nothing): they load as ``"shared_extractor"``. A ``"detach"``
+    policy whose features extractor has parameters and that has a separate value MLP is no longer built: a
+    ``ValueError`` says so. The auxiliary losses' ½ is not undone."""
+    data, params, _ = load_from_zip_file(path, device=device, load_data=True)
+    if isinstance(path, io.BufferedIOBase):
+        path.seek(0)
+    if data is None or "clip_per_network" in data:
+        return {}
+    overrides: dict[str, Any] = {"clip_per_network": False}
+    policy_state = dict(params.get("policy", {}))  # type: ignore[arg-type]
+    separate_value_mlp = any(key.startswith("mlp_extractor.value_net.") for key in policy_state)
+    arch = data.get("arch")
+    if arch in ("shared", "detach") and separate_value_mlp:
+        if arch == "detach" and any(key.startswith("features_extractor.") for key in policy_state):
+            raise ValueError(
+                "this PPG model was saved by sb3-pgx 0.1 with arch='detach' (value MLP on detached extractor features), "
+                "a layout this version no longer builds; load it with sb3-pgx 0.1 or retrain it"
+            )
+        overrides["arch"] = "shared_extractor"
+        overrides["policy_kwargs"] = {**data.get("policy_kwargs", {}), "arch": "shared_extractor"}
+    warnings.warn(f"PPG: loading a model saved by sb3-pgx 0.1; kept its behaviour with {overrides}")
+    return overrides
