@@ -137,7 +137,21 @@ KNOWN_BY_DESIGN: dict[tuple[str, str], tuple[str, str]] = {
         "with ACKTR's default it reaches 100 on IdentityEnvMultiDiscrete",
         r"Mean reward below threshold",
     ),
+    ("ACKTR", "test_identity.py::test_discrete[env2-A2C]"): (
+        "the test passes A2C's learning_rate=2e-3, about 1/100 of ACKTR's trust-region step size (default 0.25); "
+        "with ACKTR's default it reaches 100 on IdentityEnvMultiBinary (seed 3)",
+        r"Mean reward below threshold",
+    ),
 }
+
+# VPG is a batch method: its default n_steps=2048 (as TRPO's) exceeds the identity tests' 1,200-2,000 training steps,
+# so it makes at most one update there; A2C's default n_steps is 5
+for _test in ("test_discrete[env0-A2C]", "test_discrete[env1-A2C]", "test_discrete[env2-A2C]", "test_continuous[A2C]"):
+    KNOWN_BY_DESIGN[("VPG", f"test_identity.py::{_test}")] = (
+        "VPG's default n_steps=2048 (a batch policy gradient, as TRPO's rollout) exceeds the test's 1,200-2,000 "
+        "training steps, so it makes at most one update; A2C's default n_steps is 5",
+        r"Mean reward below threshold",
+    )
 
 # Both classes validate clip_range_vf with sb3-pgx's checks (KFoldPPO keeps PPO's own assert)
 for _class in ("AdaptiveKLPPO", "PPG"):
