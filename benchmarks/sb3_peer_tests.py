@@ -139,7 +139,7 @@ KNOWN_BY_DESIGN: dict[tuple[str, str], tuple[str, str]] = {
     ),
     ("ACKTR", "test_identity.py::test_discrete[env2-A2C]"): (
         "the test passes A2C's learning_rate=2e-3, about 1/100 of ACKTR's trust-region step size (default 0.25); "
-        "with ACKTR's default it reaches 100 on IdentityEnvMultiBinary (seed 3)",
+        "with ACKTR's default it reaches 100 on IdentityEnvMultiBinary with the test's seed",
         r"Mean reward below threshold",
     ),
 }
