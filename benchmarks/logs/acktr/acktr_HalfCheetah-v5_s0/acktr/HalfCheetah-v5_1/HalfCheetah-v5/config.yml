@@ -1,0 +1,17 @@
+!!python/object/apply:collections.OrderedDict
+- - - ent_coef
+    - 0.0
+  - - gae_lambda
+    - 0.95
+  - - kl_clip
+    - 0.001
+  - - learning_rate
+    - 0.25
+  - - n_envs
+    - 8
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy

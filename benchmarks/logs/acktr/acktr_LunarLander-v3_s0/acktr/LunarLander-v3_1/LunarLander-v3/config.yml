@@ -1,0 +1,19 @@
+!!python/object/apply:collections.OrderedDict
+- - - ent_coef
+    - 1.0e-05
+  - - gae_lambda
+    - 0.95
+  - - gamma
+    - 0.995
+  - - kl_clip
+    - 0.001
+  - - learning_rate
+    - 0.25
+  - - n_envs
+    - 8
+  - - n_steps
+    - 5
+  - - n_timesteps
+    - 200000.0
+  - - policy
+    - MlpPolicy
