@@ -5,9 +5,10 @@
 # eval return: Hopper-v5 3199, HalfCheetah-v5 1386. Benchmark: benchmarks/results/acktr.md.
 # kl_clip bounds the quadratic-model KL of the policy's step under the current K-FAC factors and, MlpPolicy's actor
 # and critic sharing no parameters, separately the critic's step (under its unit-variance Gaussian model); vf_coef
-# scales only the critic's gradient, no longer its Fisher. The returns above were measured with the earlier joint
-# region (critic and policy in one region, the critic's Fisher weighted by vf_coef²), in which the critic could take
-# most of the policy's region; the kl_clip values were tuned there and have not been re-tuned.
+# scales only the critic's gradient, not its Fisher. The kl_clip values were tuned with the earlier joint region and
+# not re-tuned. With the separate regions (3 seeds): LunarLander-v3 256.8 +/- 10.3 at 1M (joint: 135.7 +/- 92.3),
+# HalfCheetah-v5 1177.6 +/- 14.8 at 500k (joint: 1443.7 +/- 91.3); the measured KL per update is a median 36x
+# (LunarLander) and 5.8x (HalfCheetah) kl_clip. Benchmark: benchmarks/results/acktr.md.
 CartPole-v1:
   n_envs: 8
   n_timesteps: 500000.0
