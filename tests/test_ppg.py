@@ -374,6 +374,14 @@ def test_share_features_extractor_alone_selects_sb3s_layout():
     assert len(list(model.policy.mlp_extractor.value_net.parameters())) > 0
 
 
+def test_a_shared_cnn_is_one_clipping_group():
+    # SB3's shared-extractor layout with a CNN: both losses train the CNN, so it is clipped as one network
+    env = make_vec_env(lambda: ToyEnv(ACTION_SPACES["discrete"], "image"), n_envs=2)
+    shared = PPG("CnnPolicy", env, policy_kwargs=dict(share_features_extractor=True), **SMALL)
+    assert shared.arch == "shared_extractor" and len(shared.clipping_groups) == 1
+    assert len(PPG("CnnPolicy", env, **SMALL).clipping_groups) == 2
+
+
 def _as_saved_by_version_0_1(path, arch: str) -> None:
     """Rewrite a saved PPG zip's data as sb3-pgx 0.1 wrote it: no clip_per_network, its arch name."""
     import json

@@ -154,7 +154,8 @@ class PPGPolicy(ActorCriticPolicy):
         the trunk) and ``"shared_extractor"`` with a parameter-free extractor; one group with every parameter for
         ``"shared"`` and for ``"shared_extractor"`` with a trained extractor (a CNN), whose parameters both losses
         train."""
-        if self.arch == "shared" or (self.arch == "shared_extractor" and any(self.features_extractor.parameters())):
+        trained_extractor = any(p.numel() > 0 for p in self.features_extractor.parameters())
+        if self.arch == "shared" or (self.arch == "shared_extractor" and trained_extractor):
             return [list(self.parameters())]
         policy_side = {id(p): p for p in [*actor_parameters(self), *self.aux_value_net.parameters()]}
         value_side = [p for p in self.parameters() if id(p) not in policy_side]
