@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 8 benchmark: ACKTR (hyperparams/acktr.yml) against SB3 A2C and PPO with rl-zoo3's settings
+# Benchmark: ACKTR (hyperparams/acktr.yml) against SB3 A2C and PPO with rl-zoo3's settings
 # (benchmarks/conf/a2c.yml, benchmarks/conf/ppo.yml), 3 seeds; LunarLander-v3 1M steps, MuJoCo 500k steps.
 # MuJoCo first: ACKTR's untried MuJoCo settings show early whether they learn.
 # Then: python benchmarks/report.py --name acktr --reference a2c --threshold LunarLander-v3=200 Hopper-v5=1000 HalfCheetah-v5=1500

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 5 benchmark: the three result tables of seed 002 (K-fold baselines; Kota et al. arXiv 1701.00867), rebuilt on
+# Benchmark: the three result tables of the K-fold baseline paper (Kota et al. arXiv 1701.00867), rebuilt on
 # Walker2d-v5, Hopper-v5 and HalfCheetah-v5 with the seed's networks and data sizes (benchmarks/conf/kfold/), K = 1, 2, 4,
 # 3 seeds x 1M steps, plus the same grid for KFoldPPO with our settings (hyperparams/ppo_kfold.yml).
 # Grid `kfold`, filled table by table in the order of the paper's main claim: TRPO Method 2, TNPG Method 2, TRPO

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 5: do the bundled K-fold entries (hyperparams/{ppo,trpo,npg}_kfold.yml) learn as well with K > 1 (Method 2)
+# Do the bundled K-fold entries (hyperparams/{ppo,trpo,npg}_kfold.yml) learn as well with K > 1 (Method 2)
 # as the same entry with K = 1 (the base algorithm)? Each entry at its own budget (or BUDGET steps), 2 seeds.
 #   ALGOS (default "ppo trpo npg"), ENVS (default "CartPole-v1 Pendulum-v1 LunarLander-v3"), KS (default "1 2"),
 #   SEEDS (default "0 1"), JOBS (default 1), BUDGET (default: each entry's n_timesteps),

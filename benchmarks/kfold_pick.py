@@ -1,4 +1,4 @@
-"""Pick each bundled K-fold entry's K and method from a ``benchmarks/kfold_check.sh`` grid (issue 5).
+"""Pick each bundled K-fold entry's K and method from a ``benchmarks/kfold_check.sh`` grid.
 
     python benchmarks/kfold_pick.py --name kfold_check kfold_check_critic kfold:npg
 

@@ -1,4 +1,4 @@
-"""The K-fold benchmark's tables (issue 5) beside seed 002's, from the runs of ``benchmarks/kfold.sh``.
+"""The K-fold benchmark's tables beside the K-fold baseline paper's, from the runs of ``benchmarks/kfold.sh``.
 
     python benchmarks/kfold_tables.py --logs benchmarks/logs --out benchmarks/results
 
@@ -38,7 +38,7 @@ class Table:
     algo: str  # label prefix of benchmarks/kfold.sh: trpo, npg, ppo
     method: str  # m1 (parameter averaging) or m2 (gradient averaging); K = 1 is the same run for both
     title: str
-    seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (seed 002)
+    seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (the K-fold baseline paper)
     grid: str | None = None  # the grid holding its runs; None: the one named on the command line (kfold)
     tag: str = ""  # tells two tables of the same algorithm and method apart (file names of the curves)
     k1_grid: str | None = None  # the grid of its K = 1 runs when they are another table's (default: grid's)
@@ -364,7 +364,7 @@ def main(argv: list[str] | None = None) -> int:
     n_done, n_runs = len(planned & complete), len(planned)
     sources = ", ".join(f"`{grid.relative_to_repo(args.logs / name)}`" for name in names)
     lines = [
-        "# K-fold baselines: seed 002's tables rebuilt",
+        "# K-fold baselines: the K-fold baseline paper's tables rebuilt",
         "",
         f"Generated {datetime.now().astimezone().isoformat(timespec='seconds')} from {sources} by "
         "`benchmarks/kfold_tables.py`; runs by `benchmarks/kfold.sh`.",

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 4 benchmark: AdaptiveKLPPO (pure penalty at three KL targets, and penalty on top of clipping) against
+# Benchmark: AdaptiveKLPPO (pure penalty at three KL targets, and penalty on top of clipping) against
 # SB3 PPO with clip 0.2; LunarLander-v3 with rl-zoo3's rollouts, MuJoCo with the PPO paper's settings; 3 seeds x 500k.
 # Then: python benchmarks/report.py --name kl_penalty --reference ppo --threshold LunarLander-v3=200 Hopper-v5=1000 ...
 #       python benchmarks/kl_trace.py

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Issue 6 benchmark, training half: 3 seeds of each learner on the path-following envs with the bundled
+# Path-following benchmark, training half: 3 seeds of each learner on the path-following envs with the bundled
 # hyperparameters (rl-zoo3 format), via the benchmark harness. Evaluation on the 100 fixed paths:
 #   python benchmarks/path_following.py --logs benchmarks/logs/path_following
 set -e

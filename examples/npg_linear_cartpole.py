@@ -1,4 +1,5 @@
-"""NPG with a linear softmax policy on CartPole-v1: the TRPO slides' classroom case (seed 003).
+"""NPG with a linear softmax policy on CartPole-v1: the classroom case of the course
+slides "Trust Region Policy Optimization".
 
 The policy has no hidden layers, π(a|s) = softmax(W s + b), so the Fisher matrix is small (2 x 5 weights
 and biases = 10 parameters) and the natural gradient F⁻¹g can be checked by hand; the critic keeps a

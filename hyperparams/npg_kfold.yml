@@ -1,6 +1,6 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldNPG (key: npg_kfold).
 # Our hyperparams/npg.yml entries plus the K-fold keywords; the MuJoCo -v5 entries are the seed's TNPG setting instead (below).
-# Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
+# Tuning of the K-fold keywords: per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
 # the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six tasks (the MuJoCo ones from the K-fold table grid, Method 2 only; see below).

@@ -1,6 +1,6 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldPPO (key: ppo_kfold).
 # rl-zoo3's tuned PPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus the K-fold keywords.
-# Tuning of the K-fold keywords (issue 5): per task, K = 1 / 2 / 4 with Method 2 (and K = 2 with Method 1 on
+# Tuning of the K-fold keywords: per task, K = 1 / 2 / 4 with Method 2 (and K = 2 with Method 1 on
 # CartPole-v1 and Pendulum-v1), 3 seeds at the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of
 # each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.

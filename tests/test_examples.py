@@ -21,7 +21,7 @@ def run_example(script: str, *args: str, cwd: Path) -> str:
 
 @pytest.mark.parametrize(
     "script",
-    ["ppg_lunarlander.py", "ppg_seed001_table5.py", "npg_linear_cartpole.py", "npg_hopper.py"],
+    ["ppg_lunarlander.py", "ppg_planetary_lander_table5.py", "npg_linear_cartpole.py", "npg_hopper.py"],
 )
 def test_example_runs(script, tmp_path):
     assert "mean return" in run_example(script, "--timesteps", "2048", cwd=tmp_path)

@@ -1,4 +1,4 @@
-# SB3 A2C reference settings for the ACKTR benchmark (issue 8): rl-zoo3 2.9.2's hyperparams/a2c.yml entries, with
+# SB3 A2C reference settings for the ACKTR benchmark: rl-zoo3 2.9.2's hyperparams/a2c.yml entries, with
 # its -v4 MuJoCo entries (normalize: true on A2C's defaults: 1 env, n_steps 5, RMSprop 7e-4) reused for -v5.
 LunarLander-v3:
   n_envs: 8

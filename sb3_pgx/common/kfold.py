@@ -1,4 +1,4 @@
-"""K-fold baseline estimation (Kota, Mishra, Srinivasa et al., https://arxiv.org/abs/1701.00867; seed 002).
+"""K-fold baseline estimation (Kota, Mishra, Srinivasa et al., https://arxiv.org/abs/1701.00867).
 
 Each rollout is split into K folds of whole trajectories. Fold k is scored by a baseline (critic k) fitted only on
 the other K-1 folds, which removes the bias of fitting and scoring the same data without using a stale baseline.

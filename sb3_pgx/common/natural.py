@@ -2,7 +2,8 @@
 
 The natural gradient F⁻¹g is never formed explicitly: conjugate gradient (CG) solves F x = g using only
 products F v, and F v is the Hessian-vector product of the mean KL(π_old ‖ π_θ) at θ = θ_old (where the
-KL's Hessian equals the Fisher information), computed by double back-propagation (seeds 000 and 003).
+KL's Hessian equals the Fisher information), computed by double back-propagation
+(Schulman's Deep RL Bootcamp lecture; the course slides "Trust Region Policy Optimization").
 """
 
 from __future__ import annotations

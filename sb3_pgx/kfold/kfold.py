@@ -1,4 +1,4 @@
-"""K-fold baseline variants of PPO, TRPO and NPG (seed 002; https://arxiv.org/abs/1701.00867)."""
+"""K-fold baseline variants of PPO, TRPO and NPG (Kota et al., https://arxiv.org/abs/1701.00867)."""
 
 from __future__ import annotations
 
@@ -34,12 +34,12 @@ _KFOLD_PARAMS = """
 
 
 class KFoldPPO(KFoldMixin, PPO):
-    __doc__ = "PPO with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
+    __doc__ = "PPO with K-fold baselines (Kota et al., arXiv 1701.00867).\n" + _KFOLD_PARAMS
 
 
 class KFoldTRPO(KFoldMixin, TRPO):
-    __doc__ = "sb3-contrib TRPO with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
+    __doc__ = "sb3-contrib TRPO with K-fold baselines (Kota et al., arXiv 1701.00867).\n" + _KFOLD_PARAMS
 
 
 class KFoldNPG(KFoldMixin, NPG):
-    __doc__ = "Truncated NPG with K-fold baselines (Kota et al., arXiv 1701.00867; seed 002).\n" + _KFOLD_PARAMS
+    __doc__ = "Truncated NPG with K-fold baselines (Kota et al., arXiv 1701.00867).\n" + _KFOLD_PARAMS

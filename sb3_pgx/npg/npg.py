@@ -51,7 +51,7 @@ class NPG(ClassNamedLearn, TRPO):
 
     Papers: Kakade, "A Natural Policy Gradient", NIPS 2001; Schulman et al., "Trust Region Policy Optimization",
     ICML 2015, https://arxiv.org/abs/1502.05477 (the truncated NPG baseline, rllab/garage "TNPG"). Derived in
-    seeds 000 (lecture) and 003 (TRPO slides) of this project.
+    Schulman's Deep RL Bootcamp lecture and the course slides "Trust Region Policy Optimization".
 
     Each update estimates the policy gradient g of the importance-sampled surrogate on the whole rollout,
     solves F x = g by conjugate gradient on Fisher-vector products (the Hessian of the mean

@@ -31,7 +31,7 @@ class PPG(ClassNamedLearn, PPO):
     Phasic Policy Gradient (PPG).
 
     Paper: Cobbe, Hilton, Klimov, Schulman, "Phasic Policy Gradient", ICML 2021, https://arxiv.org/abs/2009.04416
-    (Algorithm 1; seed 001 of this project applies it to LunarLander).
+    (Algorithm 1; "Planetary Lander Using Phasic Policy Gradient Algorithm" applies it to LunarLander).
 
     PPG alternates two phases. The *policy phase* runs ``n_policy_iterations`` (N_pi) ordinary PPO
     iterations, except that the clipped policy objective is optimised for ``n_epochs`` (E_pi) epochs and

@@ -51,7 +51,7 @@ class AdaptiveKLPPO(ClassNamedLearn, PPO):
     PPO with an adaptive KL penalty.
 
     Paper: Schulman et al., "Proximal Policy Optimization Algorithms", 2017, https://arxiv.org/abs/1707.06347,
-    section 4 (seed 000 of this project). The policy loss of each minibatch is
+    section 4 (also derived in Schulman's Deep RL Bootcamp lecture). The policy loss of each minibatch is
 
         L = -E[r_t(θ)·Â_t] + β·E[KL(π_old(.|s_t) ‖ π_θ(.|s_t))]
 

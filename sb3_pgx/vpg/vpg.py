@@ -31,7 +31,7 @@ class VPG(ClassNamedLearn, OnPolicyAlgorithm):
 
     Papers: Williams, "Simple statistical gradient-following algorithms for connectionist reinforcement
     learning", 1992; Sutton et al., "Policy Gradient Methods for RL with Function Approximation", NIPS 2000.
-    The loss is the lecture's (seed 000) L^PG = E[log π(a|s)·Â]: one first-order step of the policy per
+    The loss is the L^PG of Schulman's Deep RL Bootcamp lecture, = E[log π(a|s)·Â]: one first-order step of the policy per
     rollout, on the whole rollout, with advantages from GAE on a learned value function. The critic is then
     fitted on the rollout's returns (``n_critic_updates`` epochs of minibatches), so the baseline used on
     rollout i was fitted on rollouts up to i-1. It is the reference the natural-gradient methods are judged

@@ -1,4 +1,4 @@
-# K-fold benchmark (issue 5), the seed's TRPO setting (seed 002, Kota et al. arXiv 1701.00867): 50,000 steps per
+# K-fold benchmark, the TRPO setting of the K-fold baseline paper (Kota et al. arXiv 1701.00867): 50,000 steps per
 # iteration, policy MLP 100-50(-25) with tanh, baseline MLP 32-32 fitted with Adam, K set per run
 # (benchmarks/kfold.sh: --params n_folds / fold_aggregation).
 # * Policy net: pi=[100, 50] with tanh (SB3 applies one activation to every hidden layer). The seed's third layer

@@ -1,4 +1,4 @@
-# AdaptiveKLPPO benchmark (issue 4), variant: SB3 PPO with clip_range 0.2 (the reference).
+# AdaptiveKLPPO benchmark, variant: SB3 PPO with clip_range 0.2 (the reference).
 # LunarLander-v3: rl-zoo3's tuned PPO rollout settings. MuJoCo: the PPO paper's settings (Schulman et al. 2017,
 # Table 3: horizon 2048, Adam 3e-4, 10 epochs, minibatch 64, gamma 0.99, lambda 0.95; 64-64 tanh separate nets,
 # which are SB3's PPO defaults), the setting under which the paper compared clipping with the adaptive penalty.

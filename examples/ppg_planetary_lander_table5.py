@@ -1,11 +1,11 @@
-"""Seed 001 ("Planetary Lander Using Phasic Policy Gradient"), Table V configuration, on LunarLander-v3.
+"""The Table V configuration of "Planetary Lander Using Phasic Policy Gradient Algorithm" configuration, on LunarLander-v3.
 
 The seed's actor is Linear-Tanh-Linear-Tanh-Linear-ReLU with two heads (action logits and an
 auxiliary value); its critic is a separate Linear-Tanh-Linear network. Table V: learning rate 5e-4,
 lambda 0.90, gamma 0.95, one policy iteration per phase, 6 auxiliary epochs, Adam, 5000 episodes.
 The seed does not give layer widths or the rollout length; we use 64 units and SB3's 2048 steps.
 
-    python examples/ppg_seed001_table5.py --timesteps 1500000
+    python examples/ppg_planetary_lander_table5.py --timesteps 1500000
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ def main() -> None:
     env = make_vec_env("LunarLander-v3", n_envs=1, seed=args.seed)
     model = PPG(SeedPolicy, env, verbose=1, seed=args.seed, **TABLE_V)
     model.learn(args.timesteps, progress_bar=True)
-    model.save("ppg_seed001_table5")
+    model.save("ppg_planetary_lander_table5")
     mean, std = evaluate_policy(model, gym.make("LunarLander-v3"), n_eval_episodes=20, deterministic=True)
     print(f"Table V configuration: mean return {mean:.1f} +/- {std:.1f} over 20 episodes")
 
