@@ -47,6 +47,8 @@ DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
 KILL_GRACE = 10.0
 STOP_FILE = "STOP"  # in the grid folder: start no new runs (let the running ones finish)
 STOPPED = 3  # exit code of a grid stopped by STOP_FILE
+#: Seconds between samples of the machine's load average while runs are in flight (recorded per run).
+LOAD_SAMPLE_EVERY = 5.0
 
 
 @dataclass
@@ -61,6 +63,7 @@ class ActiveRun:
     started_at: str
     started: float = field(default_factory=time.monotonic)
     cpu_seconds: float | None = None  # set when the subprocess is reaped (see reap)
+    load_samples: list[float] = field(default_factory=list)  # 1-minute load averages sampled while it ran
 
 
 def now_iso() -> str:
@@ -131,12 +134,19 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--jobs", type=int, default=2, help="runs executed in parallel")
     parser.add_argument("--threads", type=int, default=1, help="torch (and OpenMP/MKL) threads per run; <=0: default")
+    parser.add_argument(
+        "--oversubscribe",
+        action="store_true",
+        help="allow --jobs x --threads above the CPU count (CPU-time ratios measured so are unreliable)",
+    )
     parser.add_argument("--logs", type=Path, default=DEFAULT_LOGS)
     parser.add_argument("--status-every", type=float, default=300.0, help="seconds between progress reports (0: never)")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     args = parser.parse_args(own)
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
+    if (problem := oversubscription(args.jobs, args.threads, os.cpu_count() or 1)) and not args.oversubscribe:
+        parser.error(f"{problem}; lower --jobs or --threads, or pass --oversubscribe")
     try:
         args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
         args.conf = {algo: str(Path(path).resolve()) for algo, path in (item.split("=", 1) for item in args.conf)}
@@ -179,6 +189,23 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
     if spec.algo in args.params:  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
         command += ["--hyperparams", *args.params[spec.algo]]
     return command + extra
+
+
+def oversubscription(jobs: int, threads: int, cpus: int) -> str:
+    """Why ``jobs`` runs of ``threads`` threads each (<= 0: torch's default, one per CPU) oversubscribe ``cpus`` CPUs
+    ('' when they fit). With more threads than cores, the runs' CPU times (and so every CPU-time ratio) grow with the
+    contention, not with the algorithm."""
+    per_run = threads if threads > 0 else cpus
+    if jobs * per_run <= cpus:
+        return ""
+    return f"--jobs {jobs} x {per_run} thread(s) per run = {jobs * per_run} threads on {cpus} CPU(s)"
+
+
+def load_summary(samples: list[float]) -> dict[str, float] | None:
+    """Mean and maximum of the 1-minute load averages sampled while a run was in flight (None: no sample)."""
+    if not samples:
+        return None
+    return {"mean": round(sum(samples) / len(samples), 2), "max": round(max(samples), 2), "samples": len(samples)}
 
 
 def child_environment(threads: int) -> dict[str, str]:
@@ -295,6 +322,8 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
         "final_eval_return": float(returns[-1]) if len(returns) else None,
         "hyperparams_file": zoo_args.get("conf_file"),
         "experiment_dir": str(exp_dir) if exp_dir else None,
+        "cpu_count": os.cpu_count(),
+        "load_average": load_summary(active.load_samples),
         "finished_at": now_iso(),
     }
     if problem:
@@ -396,6 +425,7 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
     running: list[ActiveRun] = []
     n_done = n_failed = 0
     grid_start = last_status = time.monotonic()
+    last_load_sample = 0.0
     stop_file = grid.grid_dir(args.logs, args.name) / STOP_FILE
     stopping = False
     try:
@@ -407,6 +437,11 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 active = start_run(queued.pop(0), args, extra)
                 running.append(active)
                 log(f"start   {active.spec.label()} -> {active.folder / grid.LOG_FILE}")
+            if running and time.monotonic() - last_load_sample >= LOAD_SAMPLE_EVERY:
+                last_load_sample = time.monotonic()
+                load = os.getloadavg()[0]
+                for active in running:
+                    active.load_samples.append(load)
             for active in [a for a in running if reap(a)]:
                 running.remove(active)
                 record = finish_run(active, active.process.returncode, args, extra, interrupted=False)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -82,6 +83,8 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
     assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
     assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"]  # the child's own CPU time (1 torch thread)
+    assert done["cpu_count"] == os.cpu_count() and done["load_average"]["samples"] >= 1
+    assert 0 <= done["load_average"]["mean"] <= done["load_average"]["max"]
     assert "--eval-freq 500" in done["command"] and not (run_folder / "train.log").exists()
     from importlib import metadata
 
@@ -132,6 +135,21 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "2 done (skipped), 1 to run" in stopped.stdout
     assert "starting none of the 1 queued run(s), waiting for 0" in stopped.stdout
     assert not (logs / "tiny" / "ppg_CartPole-v1_s2").exists()
+
+
+def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
+    run = benchmark_module("run")
+    assert run.oversubscription(jobs=2, threads=1, cpus=2) == ""
+    assert run.oversubscription(jobs=2, threads=2, cpus=2) == "--jobs 2 x 2 thread(s) per run = 4 threads on 2 CPU(s)"
+    assert run.oversubscription(jobs=2, threads=0, cpus=4) != ""  # threads <= 0: torch's default, one per CPU
+    assert run.oversubscription(jobs=1, threads=0, cpus=4) == ""
+    base = ["--name", "g", "--algos", "ppg", "--envs", "CartPole-v1", "--threads", "1"]
+    too_many = ["--jobs", str((os.cpu_count() or 1) + 1)]
+    with pytest.raises(SystemExit):
+        run.parse_args([*base, *too_many])
+    assert run.parse_args([*base, *too_many, "--oversubscribe"])[0].oversubscribe
+    assert run.load_summary([]) is None
+    assert run.load_summary([1.0, 2.0, 3.5]) == {"mean": 2.17, "max": 3.5, "samples": 3}
 
 
 def test_kl_trace_reads_what_sb3_prints() -> None:
