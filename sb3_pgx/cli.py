@@ -8,6 +8,8 @@ them we add what a user meets in the first hour:
 * a mistake on the command line (an unknown ``--env``, a misspelt ``-params`` name, an unreadable ``-params`` value, a
   bad flag) is one line on stderr and exit code 2, and leaves no empty run folder behind;
 * SIGTERM (``timeout``, ``kill``, a batch scheduler) stops ``train`` as Ctrl-C does: the model trained so far is saved;
+* ``train`` and ``enjoy`` run torch on one thread unless ``--num-threads`` says otherwise (``-1``: torch's own choice),
+  since the small networks of these algorithms run fastest that way on CPU;
 * ``enjoy`` on a run stopped before its final model was saved loads ``best_model.zip`` or the latest checkpoint.
 """
 
@@ -111,6 +113,26 @@ def _algo_from_argv(argv: Sequence[str]) -> str:
 
 def _has_conf_file(argv: Sequence[str]) -> bool:
     return any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
+
+
+#: torch threads of ``train`` and ``enjoy`` when ``--num-threads`` is not given (rl-zoo3's default, -1, leaves torch's
+#: own choice, one thread per core). One thread is faster for small networks on CPU: see ``benchmarks/results/threads.md``.
+DEFAULT_NUM_THREADS = 1
+
+
+def with_default_num_threads(argv: Sequence[str]) -> list[str]:
+    """Append ``--num-threads 1`` unless the user gave ``--num-threads``."""
+    if _option(argv, "--num-threads") is not None:
+        return list(argv)
+    return [*argv, "--num-threads", str(DEFAULT_NUM_THREADS)]
+
+
+def print_num_threads_note(prog: str) -> None:
+    """After rl-zoo3's ``--help``: our default for ``--num-threads`` differs from the one it prints."""
+    print(
+        f"\n{prog}: --num-threads defaults to {DEFAULT_NUM_THREADS} here (the fastest for small networks on CPU); "
+        "-1 leaves torch's own choice"
+    )
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
@@ -362,6 +384,18 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             check_hyperparameter_names(self.algo, result[0], self.custom_hyperparams, self.config)
             return result
 
+        def _preprocess_action_noise(self, hyperparams: dict[str, Any], saved_hyperparams: dict[str, Any], env: Any) -> Any:
+            result = super()._preprocess_action_noise(hyperparams, saved_hyperparams, env)
+            # the zoo tells the Optuna samplers the action dimension of a Box space only (it is for DDPG's noise);
+            # NPG's KL range grows with the number of sub-actions, which MultiDiscrete and MultiBinary spaces have too
+            from gymnasium import spaces
+
+            from sb3_pgx.samplers import kl_terms
+
+            if isinstance(env.action_space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+                self.n_actions = kl_terms(env.action_space)
+            return result
+
         def create_log_folder(self) -> None:
             if not os.path.exists(self.save_path):
                 run.created_folder = self.save_path
@@ -548,10 +582,15 @@ def train(argv: Sequence[str], prog: str) -> None:
     run = TrainingRun(optimizing=any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv))
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
-    sys.argv = [prog, *with_default_conf_file(argv)]
+    sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]
     try:
         with sigterm_stops_training(run, prog):
             rl_zoo3.train.train()
+    except SystemExit as done:
+        remove_unstarted_run(run)
+        if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
+            print_num_threads_note(prog)
+        raise
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM before training started (during it, the zoo saves the model and returns), or Ctrl-C while
         # the model was being saved
@@ -577,10 +616,14 @@ def enjoy(argv: Sequence[str], prog: str) -> None:
     import rl_zoo3.enjoy
     import rl_zoo3.utils
 
-    sys.argv = [prog, *argv]
+    sys.argv = [prog, *with_default_num_threads(argv)]
     rl_zoo3.enjoy.get_model_path = partial(model_path_with_fallback, rl_zoo3.utils.get_model_path, prog)
     try:
         rl_zoo3.enjoy.enjoy()
+    except SystemExit as done:
+        if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
+            print_num_threads_note(prog)
+        raise
     finally:
         rl_zoo3.enjoy.get_model_path = rl_zoo3.utils.get_model_path
 

@@ -277,7 +277,7 @@ def evaluate(
 
 
 def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
-    from sb3_pgx.cli import ArgumentParser, plural, positive_int, program_name
+    from sb3_pgx.cli import DEFAULT_NUM_THREADS, ArgumentParser, plural, positive_int, program_name
 
     prog = prog or f"{program_name()} evaluate"
     parser = ArgumentParser(
@@ -302,7 +302,17 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--video-folder", default=None, help="record the first episode as a video in this folder")
     parser.add_argument("--render", action="store_true", help="show the episodes in a window (render_mode='human')")
+    parser.add_argument(
+        "--num-threads",
+        type=int,
+        default=DEFAULT_NUM_THREADS,
+        help=f"torch threads (default: {DEFAULT_NUM_THREADS}, the fastest for small networks on CPU; -1: torch's own choice)",
+    )
     args = parser.parse_args(argv)
+    if args.num_threads > 0:
+        import torch
+
+        torch.set_num_threads(args.num_threads)
     try:
         mean, std, length, length_std, algo = evaluate(
             args.model,

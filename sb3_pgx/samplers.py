@@ -5,9 +5,10 @@ a trial, and ``HYPERPARAMS_CONVERTER[algo](trial.params)`` to rebuild them from 
 algorithm here has a function that draws the raw trial parameters and a converter that turns raw parameters into
 keywords the class accepts (batch sizes are clamped so that every sampled configuration is valid).
 
-Every suggest function takes the trial and ``n_actions`` (what rl-zoo3 passes: the action dimension of a Box space, 0
-otherwise). KL keywords get the range of their own meaning: sb3-contrib TRPO's ``target_kl`` bounds the KL *averaged*
-over action dimensions, NPG's the KL *summed* over them, so NPG's range is TRPO's times the action dimension.
+Every suggest function takes the trial and ``n_actions``: what rl-zoo3 passes is the action dimension of a Box space
+and 0 otherwise; our command line also passes the number of sub-actions of a MultiDiscrete or MultiBinary space
+(:func:`kl_terms`). KL keywords get the range of their own meaning: sb3-contrib TRPO's ``target_kl`` bounds the KL
+*averaged* over action dimensions, NPG's the KL *summed* over them, so NPG's range is TRPO's times that count.
 """
 
 from __future__ import annotations
@@ -15,12 +16,26 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import optuna
+from gymnasium import spaces
 from rl_zoo3.hyperparams_opt import convert_onpolicy_params
 
 Params = dict[str, Any]
 #: draws a trial's raw parameters; the second argument is rl-zoo3's ``n_actions``
 Suggest = Callable[[optuna.Trial, int], None]
+
+
+def kl_terms(action_space: spaces.Space) -> int:
+    """How many independent action distributions the policy's KL sums over: the dimension of a Box, the sub-actions
+    of a MultiDiscrete or MultiBinary space, 1 for Discrete."""
+    if isinstance(action_space, spaces.Box):
+        return int(np.prod(action_space.shape))
+    if isinstance(action_space, spaces.MultiDiscrete):
+        return int(np.asarray(action_space.nvec).size)
+    if isinstance(action_space, spaces.MultiBinary):
+        return int(np.prod(action_space.shape))
+    return 1
 
 
 # ---------------------------------------------------------------------- shared parts

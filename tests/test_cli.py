@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from sb3_pgx.cli import with_default_conf_file
+from sb3_pgx.cli import with_default_conf_file, with_default_num_threads
 from sb3_pgx.zoo import ZOO_ALGOS, bundled_hyperparams, hyperparams_dir
 from tests.zoo import zoo_model
 
@@ -53,6 +53,36 @@ def test_default_conf_file_only_for_our_algorithms():
     assert with_default_conf_file(["--algo", "ppo", "--env", "CartPole-v1"]) == ["--algo", "ppo", "--env", "CartPole-v1"]
     user = ["--algo", "ppg", "-conf", "mine.yml"]
     assert with_default_conf_file(user) == user
+
+
+def test_one_torch_thread_unless_the_user_says_otherwise():
+    assert with_default_num_threads(["--algo", "ppg"]) == ["--algo", "ppg", "--num-threads", "1"]
+    for user in (["--algo", "ppg", "--num-threads", "4"], ["--num-threads=-1", "--algo", "ppg"]):
+        assert with_default_num_threads(user) == user
+
+
+def test_train_and_enjoy_set_one_torch_thread_unless_told(tmp_path, monkeypatch):
+    import torch
+
+    from sb3_pgx.cli import main
+
+    calls: list[int] = []
+    monkeypatch.setattr(torch, "set_num_threads", calls.append)
+    monkeypatch.chdir(tmp_path)
+    common = ["--algo", "ppo", "--env", "CartPole-v1", "-f", str(tmp_path)]
+    main(["train", *common, "-n", "256", "--eval-freq", "-1"])
+    main(["enjoy", *common, "-n", "10", "--no-render"])
+    assert calls == [1, 1]
+    main(["train", *common, "-n", "256", "--eval-freq", "-1", "--num-threads", "-1"])  # -1: torch's own choice
+    main(["enjoy", *common, "-n", "10", "--no-render", "--num-threads", "3"])
+    assert calls == [1, 1, 3]
+
+
+def test_help_names_our_num_threads_default(tmp_path):
+    for command in ("train", "enjoy"):
+        result = run_cli(command, "--help", cwd=tmp_path)
+        assert result.returncode == 0, result.stderr[-3000:]
+        assert "--num-threads defaults to 1 here" in result.stdout
 
 
 def test_train_and_enjoy_ppg(tmp_path):

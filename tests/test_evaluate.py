@@ -230,3 +230,15 @@ def test_statistics_named_after_another_model_are_not_picked_up(tmp_path):
     assert find_vecnormalize(tmp_path / "hopper_npg.zip", "Hopper-v5") == tmp_path / "hopper_npg_vecnormalize.pkl"
     (tmp_path / "stats_vecnormalize.pkl").write_bytes(b"")  # no stats.zip: a lone file is still found
     assert find_vecnormalize(tmp_path / "cartpole_ppg.zip", "CartPole-v1") == tmp_path / "stats_vecnormalize.pkl"
+
+
+def test_cli_uses_one_torch_thread_unless_told(ppo_zip, monkeypatch):
+    import torch
+
+    calls: list[int] = []
+    monkeypatch.setattr(torch, "set_num_threads", calls.append)
+    args = [str(ppo_zip), "--env", "CartPole-v1", "--n-episodes", "1"]
+    assert evaluate_main(args) == 0
+    assert evaluate_main([*args, "--num-threads", "-1"]) == 0  # torch's own choice
+    assert evaluate_main([*args, "--num-threads", "2"]) == 0
+    assert calls == [1, 2]

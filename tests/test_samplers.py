@@ -70,3 +70,31 @@ def test_ppo_kl_trials_stored_with_the_old_parameter_name_still_convert():
     assert convert_ppo_kl({**raw, "kl_clip": "none"})["clip_range"] is None
     assert convert_ppo_kl({**raw, "kl_clip": "clip"})["clip_range"] == raw["clip_range"]
     assert convert_ppo_kl(trial.params) == params
+
+
+def test_kl_terms_count_the_independent_action_distributions():
+    from gymnasium import spaces
+
+    from sb3_pgx.samplers import kl_terms
+
+    assert kl_terms(spaces.Discrete(5)) == 1
+    assert kl_terms(spaces.Box(-1, 1, shape=(6,))) == 6
+    assert kl_terms(spaces.MultiDiscrete([3, 2, 4])) == 3
+    assert kl_terms(spaces.MultiBinary(5)) == 5
+
+
+@pytest.mark.parametrize(("action", "expected"), [("multidiscrete", 2), ("multibinary", 3), ("box", 2), ("discrete", 0)])
+def test_command_line_tells_the_samplers_the_kl_terms(action, expected):
+    """rl-zoo3 passes n_actions only for Box spaces; our command line also counts MultiDiscrete/MultiBinary
+    sub-actions (Discrete keeps the zoo's 0, which the samplers read as one term)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from sb3_pgx.cli import TrainingRun, experiment_manager_class
+    from tests.envs import ACTION_SPACES, ToyEnv
+
+    manager_class = experiment_manager_class(TrainingRun(optimizing=True))
+    manager = manager_class.__new__(manager_class)  # only the action-space hook is exercised
+    manager.n_actions = 0
+    env = DummyVecEnv([lambda: ToyEnv(ACTION_SPACES[action])])
+    assert manager._preprocess_action_noise({}, {}, env) == {}
+    assert manager.n_actions == expected
