@@ -432,3 +432,23 @@ def test_import_time_reports_both_packages_and_their_ratio(tmp_path: Path) -> No
     text = out.read_text()
     assert "| `sb3_contrib` |" in text and "| `sb3_pgx` |" in text
     assert "Ratio sb3_pgx / sb3_contrib: wall " in text
+
+
+def test_threads_table_reports_medians_and_their_ratio() -> None:
+    threads = benchmark_module("threads")
+    case = ("ppg", "LunarLander-v3", 1000)
+    samples = {
+        case: {
+            "default": [{"wall": 30.0, "cpu": 50.0}, {"wall": 50.0, "cpu": 70.0}, {"wall": 40.0, "cpu": 60.0}],
+            "1 thread": [{"wall": 20.0, "cpu": 19.0}, {"wall": 10.0, "cpu": 9.0}, {"wall": 30.0, "cpu": 29.0}],
+        }
+    }
+    lines = threads.table(samples)
+    assert lines[2] == "| `ppg` | LunarLander-v3 | 1000 | 40.0 | 20.0 | 2.00x | 60.0 | 19.0 |"
+    assert lines[-1].endswith("**2.00x**.")
+
+
+def test_first_hour_keeps_the_last_lines_a_user_sees() -> None:
+    first_hour = benchmark_module("first_hour")
+    output = "Loading\n\n 10%|#  \r 50%|#####  \r100%|##########|  \nSaving to logs/ppg   \n"
+    assert first_hour.closing_lines(output, 2) == ["100%|##########|", "Saving to logs/ppg"]
