@@ -10,6 +10,10 @@ The "default" setting is ``--num-threads -1`` with ``OMP_NUM_THREADS``/``MKL_NUM
 environment: what torch chooses on its own (rl-zoo3's default).
 
     python benchmarks/threads.py --repeats 2 --out benchmarks/results/threads.md
+    python benchmarks/threads.py --busy 1 --algos ppg npg trpo_kfold ddpg --out benchmarks/results/threads_busy.md
+
+``--busy N`` keeps N other processes spinning on the CPU meanwhile: a machine where something else runs too (a
+second training run, a test suite, a browser).
 """
 
 from __future__ import annotations
@@ -77,7 +81,37 @@ def run_once(algo: str, env_id: str, steps: int, extra: list[str], folder: Path,
     return {"wall": wall, "cpu": cpu, "load": load}
 
 
-def table(samples: dict[tuple[str, str, int], dict[str, list[dict[str, float]]]]) -> list[str]:
+BUSY_LOOP = "while True: pass"
+
+
+def start_busy(count: int) -> list[subprocess.Popen]:
+    """``count`` processes that keep one CPU core each busy until killed."""
+    return [subprocess.Popen([sys.executable, "-c", BUSY_LOOP]) for _ in range(count)]
+
+
+Samples = dict[tuple[str, str, int], dict[str, list[dict[str, float]]]]
+
+
+def measure(cases: list[tuple[str, str, int]], repeats: int) -> Samples:
+    """Every case under both settings, ``repeats`` times; the order of the settings swaps every repeat."""
+    samples: Samples = {case: {label: [] for label in SETTINGS} for case in cases}
+    with tempfile.TemporaryDirectory(prefix="threads_") as tmp:
+        log = Path(tmp) / "train.log"
+        for repeat in range(repeats):
+            for case in cases:
+                order = list(SETTINGS) if repeat % 2 == 0 else list(reversed(SETTINGS))
+                for label in order:
+                    sample = run_once(*case, SETTINGS[label], Path(tmp) / "logs", log)
+                    samples[case][label].append(sample)
+                    print(
+                        f"[{repeat + 1}/{repeats}] {case[0]:<10} {case[1]:<17} {label:<8} "
+                        f"wall {sample['wall']:6.1f} s  cpu {sample['cpu']:6.1f} s  load {sample['load']:.2f}",
+                        flush=True,
+                    )
+    return samples
+
+
+def table(samples: Samples) -> list[str]:
     """Markdown rows: medians per setting and the ratio default / 1 thread (> 1 means one thread is faster)."""
     lines = [
         "| algorithm | env | steps | wall, default (s) | wall, 1 thread (s) | default / 1 thread "
@@ -105,37 +139,35 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=2, help="runs per setting and algorithm (default 2)")
     parser.add_argument("--algos", nargs="+", help="only these zoo keys (default: all)")
     parser.add_argument("--out", type=Path, help="also write the markdown report to this file")
+    parser.add_argument("--busy", type=int, default=0, help="other CPU-bound processes running meanwhile (default 0)")
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error("--repeats must be >= 1")
+    if args.busy < 0:
+        parser.error("--busy must be >= 0")
     cases = [case for case in CASES if not args.algos or case[0] in args.algos]
     if not cases:
         parser.error(f"--algos: none of {args.algos} is measured here; choose from {[c[0] for c in CASES]}")
 
     default_threads = torch_default_threads()
-    samples: dict[tuple[str, str, int], dict[str, list[dict[str, float]]]] = {c: {s: [] for s in SETTINGS} for c in cases}
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
-    with tempfile.TemporaryDirectory(prefix="threads_") as tmp:
-        log = Path(tmp) / "train.log"
-        for repeat in range(args.repeats):
-            for case in cases:
-                order = list(SETTINGS) if repeat % 2 == 0 else list(reversed(SETTINGS))
-                for label in order:
-                    sample = run_once(*case, SETTINGS[label], Path(tmp) / "logs", log)
-                    samples[case][label].append(sample)
-                    print(
-                        f"[{repeat + 1}/{args.repeats}] {case[0]:<10} {case[1]:<17} {label:<8} "
-                        f"wall {sample['wall']:6.1f} s  cpu {sample['cpu']:6.1f} s  load {sample['load']:.2f}",
-                        flush=True,
-                    )
+    busy = start_busy(args.busy)
+    try:
+        samples = measure(cases, args.repeats)
+    finally:
+        for process in busy:
+            process.kill()
+            process.wait()
     loads = [s["load"] for by_setting in samples.values() for runs in by_setting.values() for s in runs]
+    beside = f", with {args.busy} other CPU-bound process(es) running" if args.busy else ", idle machine"
     lines = [
-        "# Torch threads for small networks on CPU",
+        f"# Torch threads for small networks on CPU{beside}",
         "",
         "`python -m sb3_pgx train --algo ALGO --env ENV -n STEPS --seed 0 --eval-freq -1` with `--num-threads -1` "
         f"(torch's own choice, rl-zoo3's default: {default_threads} threads on this machine) against `--num-threads 1`; "
         "thread environment variables removed. Bundled hyperparameters (MLP policies). "
-        f"Median of {args.repeats} runs per cell, settings alternated; wall and CPU seconds of the whole command.",
+        f"Median of {args.repeats} run(s) per cell, settings alternated; wall and CPU seconds of the whole command"
+        + (f"; {args.busy} `python -c '{BUSY_LOOP}'` process(es) spin meanwhile." if args.busy else "."),
         "",
         *table(samples),
         "",

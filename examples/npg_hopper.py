@@ -12,6 +12,7 @@ The same run from the command line, with rl-zoo3 under the hood:
 import argparse
 from pathlib import Path
 
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import VecNormalize
@@ -27,6 +28,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     parser.add_argument("--out", type=Path, default=Path("runs/npg_hopper"), help="folder for the model and statistics")
     args = parser.parse_args()
+    th.set_num_threads(1)  # small networks train fastest on one CPU thread
 
     env = VecNormalize(make_vec_env("Hopper-v5", n_envs=2, seed=args.seed))
     model = NPG(

@@ -11,6 +11,7 @@ and biases = 10 parameters) and the natural gradient F⁻¹g can be checked by h
 import argparse
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
@@ -26,6 +27,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=100_000, help="environment steps to train for")
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     args = parser.parse_args()
+    th.set_num_threads(1)  # small networks train fastest on one CPU thread
 
     env = make_vec_env("CartPole-v1", n_envs=2, seed=args.seed)
     model = NPG(

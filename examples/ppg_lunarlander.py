@@ -6,6 +6,7 @@ python examples/ppg_lunarlander.py --timesteps 1000000
 import argparse
 
 import gymnasium as gym
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
@@ -22,6 +23,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     parser.add_argument("--out", default="ppg_lunarlander", help="where to save the model (.zip is added)")
     args = parser.parse_args()
+    th.set_num_threads(1)  # small networks train fastest on one CPU thread
 
     env = make_vec_env("LunarLander-v3", n_envs=args.n_envs, seed=args.seed)
     model = PPG("MlpPolicy", env, verbose=1, seed=args.seed)
