@@ -186,6 +186,7 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
         command += ["--conf-file", conf]
     command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
     command += ["--num-threads", str(args.threads)]
+    command += ["--log-formats", "stdout", "csv"]  # progress.csv: the train/* scalars, for reports (not the printed tables)
     if spec.algo in args.params:  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
         command += ["--hyperparams", *args.params[spec.algo]]
     return command + extra

@@ -10,6 +10,8 @@ them we add what a user meets in the first hour:
 * SIGTERM (``timeout``, ``kill``, a batch scheduler) stops ``train`` as Ctrl-C does: the model trained so far is saved;
 * ``train`` and ``enjoy`` run torch on one thread unless ``--num-threads`` says otherwise (``-1``: torch's own choice),
   since the small networks of these algorithms run fastest that way on CPU;
+* ``train --log-formats stdout csv`` also writes SB3's logger output (``progress.csv``, ``progress.json``, ...) into
+  the run folder, for scripts that read the ``train/*`` scalars;
 * ``enjoy`` on a run stopped before its final model was saved loads ``best_model.zip`` or the latest checkpoint.
 """
 
@@ -127,12 +129,39 @@ def with_default_num_threads(argv: Sequence[str]) -> list[str]:
     return [*argv, "--num-threads", str(DEFAULT_NUM_THREADS)]
 
 
-def print_num_threads_note(prog: str) -> None:
-    """After rl-zoo3's ``--help``: our default for ``--num-threads`` differs from the one it prints."""
+#: SB3 logger output formats ``train --log-formats`` accepts (``stable_baselines3.common.logger.configure``)
+LOG_FORMATS = ("stdout", "csv", "json", "log", "tensorboard")
+
+
+def print_help_notes(prog: str, command: str) -> None:
+    """After rl-zoo3's ``--help``: our default for ``--num-threads`` differs from the one it prints, and ``train``
+    has one flag of ours."""
     print(
         f"\n{prog}: --num-threads defaults to {DEFAULT_NUM_THREADS} here (the fastest for small networks on CPU); "
         "-1 leaves torch's own choice"
     )
+    if command == "train":
+        print(
+            f"{prog}: --log-formats FORMAT [FORMAT ...] writes SB3's logger output into the run folder as well "
+            f"(choose from {', '.join(LOG_FORMATS)}; e.g. `--log-formats stdout csv` adds progress.csv)"
+        )
+
+
+def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Take ``--log-formats F [F ...]`` (ours; rl-zoo3 does not know it) out of ``argv``: (the rest, the formats)."""
+    args, formats = list(argv), []
+    while "--log-formats" in args:
+        start = args.index("--log-formats")
+        end = start + 1
+        while end < len(args) and not args[end].startswith("-"):
+            end += 1
+        values = args[start + 1 : end]
+        if not values:
+            raise CommandLineError(f"--log-formats needs at least one of {', '.join(LOG_FORMATS)}")
+        if unknown := [value for value in values if value not in LOG_FORMATS]:
+            raise CommandLineError(f"--log-formats: unknown format {unknown[0]!r} (choose from {', '.join(LOG_FORMATS)})")
+        formats, args = values, args[:start] + args[end:]
+    return args, formats
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
@@ -334,6 +363,7 @@ class TrainingRun:
     learning: bool = False  # model.learn has been called
     finishing: bool = False  # learning is over: saving the model
     stop_signal: int | None = None  # first SIGTERM received
+    log_formats: list[str] = field(default_factory=list)  # --log-formats: SB3 logger outputs in the run folder
     optimizing: bool = False  # -optimize: trials, not one training run
 
 
@@ -406,6 +436,10 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             super().create_log_folder()
 
         def learn(self, model: Any) -> None:
+            if run.log_formats:  # SB3 keeps a logger set before learn() instead of making its stdout-only default
+                from stable_baselines3.common.logger import configure
+
+                model.set_logger(configure(self.save_path, run.log_formats))
             run.learning = True
             # the zoo's learn returns on KeyboardInterrupt (Ctrl-C, or SIGTERM below), so that the model is saved; one
             # that arrives while it closes the envs after training is suppressed here, for the same reason
@@ -576,10 +610,12 @@ def train(argv: Sequence[str], prog: str) -> None:
     """rl-zoo3's ``train`` with our checks, stopping on SIGTERM, and no run folder left by a run that never started."""
     import rl_zoo3.train
 
+    argv, log_formats = split_log_formats(argv)
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
     run = TrainingRun(optimizing=any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv))
+    run.log_formats = log_formats
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]
@@ -589,7 +625,7 @@ def train(argv: Sequence[str], prog: str) -> None:
     except SystemExit as done:
         remove_unstarted_run(run)
         if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
-            print_num_threads_note(prog)
+            print_help_notes(prog, "train")
         raise
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM before training started (during it, the zoo saves the model and returns), or Ctrl-C while
@@ -622,7 +658,7 @@ def enjoy(argv: Sequence[str], prog: str) -> None:
         rl_zoo3.enjoy.enjoy()
     except SystemExit as done:
         if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
-            print_num_threads_note(prog)
+            print_help_notes(prog, "enjoy")
         raise
     finally:
         rl_zoo3.enjoy.get_model_path = rl_zoo3.utils.get_model_path

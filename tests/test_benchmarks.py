@@ -93,6 +93,8 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "Loading hyperparameters from" in benchmark_module("grid").read_log(run_folder)  # from train.log.gz
     assert list(run_folder.glob("ppg/CartPole-v1_*/evaluations.npz"))
     assert list(run_folder.glob("ppg/CartPole-v1_*/0.monitor.csv"))
+    progress = next(run_folder.glob("ppg/CartPole-v1_*/progress.csv")).read_text().splitlines()
+    assert "train/phase_iteration" in progress[0].split(",") and len(progress) > 1  # SB3's logger output, as CSV
 
     # resumable: a finished run is skipped, not retrained
     again = run_script("run.py", *grid_args)

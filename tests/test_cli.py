@@ -83,6 +83,32 @@ def test_help_names_our_num_threads_default(tmp_path):
         result = run_cli(command, "--help", cwd=tmp_path)
         assert result.returncode == 0, result.stderr[-3000:]
         assert "--num-threads defaults to 1 here" in result.stdout
+        assert ("--log-formats FORMAT" in result.stdout) == (command == "train")
+
+
+def test_log_formats_write_sb3_logger_files_into_the_run_folder(tmp_path, monkeypatch):
+    from sb3_pgx.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    common = ["train", "--algo", "ppo", "--env", "CartPole-v1", "-f", str(tmp_path), "-n", "512", "--eval-freq", "-1"]
+    main([*common, "--log-formats", "csv", "json"])
+    run_dir = tmp_path / "ppo" / "CartPole-v1_1"
+    header = (run_dir / "progress.csv").read_text().splitlines()[0].split(",")
+    assert "time/total_timesteps" in header and "train/approx_kl" in header
+    assert (run_dir / "progress.json").read_text().strip()
+    main(common)  # without the flag: SB3's default logger, no files
+    assert not (tmp_path / "ppo" / "CartPole-v1_2" / "progress.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("formats", "message"),
+    [(["--log-formats"], "--log-formats needs at least one of"), (["--log-formats", "xml"], "unknown format 'xml'")],
+)
+def test_bad_log_formats_are_one_line_errors(tmp_path, formats, message):
+    result = run_cli("train", "--algo", "ppo", "--env", "CartPole-v1", "-f", str(tmp_path), *formats, cwd=tmp_path)
+    assert result.returncode == 2 and message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert not (tmp_path / "ppo").exists()
 
 
 def test_train_and_enjoy_ppg(tmp_path):
