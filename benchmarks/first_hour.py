@@ -39,8 +39,13 @@ STEPS: tuple[tuple[str, list[str], int], ...] = (
 )
 
 
+#: seconds a stopped ``train`` gets to save its model before it is killed
+SAVE_GRACE = 60.0
+
+
 def run(command: list[str], cwd: Path, stop_after: float | None) -> tuple[float, int, str]:
-    """Wall seconds, exit code and combined output of one command; SIGTERM after ``stop_after`` seconds if given."""
+    """Wall seconds, exit code and combined output of one command; SIGTERM after ``stop_after`` seconds if given
+    (as ``timeout`` sends it), SIGKILL if it has not exited ``SAVE_GRACE`` seconds later."""
     start = time.perf_counter()
     with subprocess.Popen(
         [sys.executable, *command[1:]], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
@@ -49,13 +54,17 @@ def run(command: list[str], cwd: Path, stop_after: float | None) -> tuple[float,
             output, _ = process.communicate(timeout=stop_after)
         except subprocess.TimeoutExpired:
             process.terminate()
-            output, _ = process.communicate()
+            try:
+                output, _ = process.communicate(timeout=SAVE_GRACE)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                output, _ = process.communicate()
     return time.perf_counter() - start, process.returncode, output
 
 
 def closing_lines(output: str, count: int) -> list[str]:
     """The last ``count`` non-empty lines, without progress-bar redraws (carriage returns) or trailing spaces."""
-    lines = [line.split("\r")[-1].rstrip() for line in output.splitlines()]
+    lines = [line.split("\r")[-1].rstrip() for line in output.split("\n")]  # (splitlines would split at \r too)
     return [line for line in lines if line.strip()][-count:]
 
 

@@ -145,7 +145,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     args = parser.parse_args(own)
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
-    if (problem := oversubscription(args.jobs, args.threads, os.cpu_count() or 1)) and not args.oversubscribe:
+    problem = oversubscription(args.jobs, args.threads, usable_cpus())
+    if problem and not (args.oversubscribe or args.dry_run):
         parser.error(f"{problem}; lower --jobs or --threads, or pass --oversubscribe")
     try:
         args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
@@ -200,6 +201,14 @@ def oversubscription(jobs: int, threads: int, cpus: int) -> str:
     if jobs * per_run <= cpus:
         return ""
     return f"--jobs {jobs} x {per_run} thread(s) per run = {jobs * per_run} threads on {cpus} CPU(s)"
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one, else the CPU count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
 
 
 def load_summary(samples: list[float]) -> dict[str, float] | None:
@@ -323,7 +332,7 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
         "final_eval_return": float(returns[-1]) if len(returns) else None,
         "hyperparams_file": zoo_args.get("conf_file"),
         "experiment_dir": str(exp_dir) if exp_dir else None,
-        "cpu_count": os.cpu_count(),
+        "cpu_count": usable_cpus(),
         "load_average": load_summary(active.load_samples),
         "finished_at": now_iso(),
     }
@@ -436,6 +445,7 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 log(f"{stop_file} exists: starting none of the {len(queued)} queued run(s), waiting for {len(running)}")
             while queued and not stopping and len(running) < args.jobs:
                 active = start_run(queued.pop(0), args, extra)
+                active.load_samples.append(os.getloadavg()[0])  # every run has at least one sample
                 running.append(active)
                 log(f"start   {active.spec.label()} -> {active.folder / grid.LOG_FILE}")
             if running and time.monotonic() - last_load_sample >= LOAD_SAMPLE_EVERY:

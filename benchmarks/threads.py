@@ -6,11 +6,11 @@ alternate (and swap order every repeat) so that drifting machine load falls on b
 machine, and the load average before every run is recorded. Reports wall and CPU seconds of the whole command (what
 a user waits for, import and environment creation included) and the ratio of medians.
 
-The "default" setting is ``--num-threads -1`` with ``OMP_NUM_THREADS``/``MKL_NUM_THREADS`` removed from the
-environment: what torch chooses on its own (rl-zoo3's default).
+The "default" setting is ``--num-threads -1`` with ``OMP_NUM_THREADS``, ``MKL_NUM_THREADS`` and
+``OPENBLAS_NUM_THREADS`` removed from the environment: what torch chooses on its own (rl-zoo3's default).
 
     python benchmarks/threads.py --repeats 2 --out benchmarks/results/threads.md
-    python benchmarks/threads.py --busy 1 --algos ppg npg trpo_kfold ddpg --out benchmarks/results/threads_busy.md
+    python benchmarks/threads.py --busy 1 --algos ppg npg ppo_kfold ddpg --out benchmarks/results/threads_busy.md
 
 ``--busy N`` keeps N other processes spinning on the CPU meanwhile: a machine where something else runs too (a
 second training run, a test suite, a browser).

@@ -28,7 +28,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     parser.add_argument("--out", type=Path, default=Path("runs/npg_hopper"), help="folder for the model and statistics")
     args = parser.parse_args()
-    th.set_num_threads(1)  # small networks train fastest on one CPU thread
+    th.set_num_threads(1)  # small networks: about as fast on one CPU thread, much faster on a busy machine
 
     env = VecNormalize(make_vec_env("Hopper-v5", n_envs=2, seed=args.seed))
     model = NPG(

@@ -27,7 +27,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=100_000, help="environment steps to train for")
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     args = parser.parse_args()
-    th.set_num_threads(1)  # small networks train fastest on one CPU thread
+    th.set_num_threads(1)  # small networks: about as fast on one CPU thread, much faster on a busy machine
 
     env = make_vec_env("CartPole-v1", n_envs=2, seed=args.seed)
     model = NPG(

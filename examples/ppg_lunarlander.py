@@ -23,7 +23,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     parser.add_argument("--out", default="ppg_lunarlander", help="where to save the model (.zip is added)")
     args = parser.parse_args()
-    th.set_num_threads(1)  # small networks train fastest on one CPU thread
+    th.set_num_threads(1)  # small networks: about as fast on one CPU thread, much faster on a busy machine
 
     env = make_vec_env("LunarLander-v3", n_envs=args.n_envs, seed=args.seed)
     model = PPG("MlpPolicy", env, verbose=1, seed=args.seed)

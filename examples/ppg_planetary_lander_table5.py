@@ -77,7 +77,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=1_500_000, help="the paper trains for 5000 episodes")
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     args = parser.parse_args()
-    th.set_num_threads(1)  # small networks train fastest on one CPU thread
+    th.set_num_threads(1)  # small networks: about as fast on one CPU thread, much faster on a busy machine
 
     env = make_vec_env("LunarLander-v3", n_envs=1, seed=args.seed)
     model = PPG(SeedPolicy, env, verbose=1, seed=args.seed, **TABLE_V)

@@ -8,8 +8,9 @@ them we add what a user meets in the first hour:
 * a mistake on the command line (an unknown ``--env``, a misspelt ``-params`` name, an unreadable ``-params`` value, a
   bad flag) is one line on stderr and exit code 2, and leaves no empty run folder behind;
 * SIGTERM (``timeout``, ``kill``, a batch scheduler) stops ``train`` as Ctrl-C does: the model trained so far is saved;
-* ``train`` and ``enjoy`` run torch on one thread unless ``--num-threads`` says otherwise (``-1``: torch's own choice),
-  since the small networks of these algorithms run fastest that way on CPU;
+* ``train``, ``enjoy`` and ``evaluate`` run torch on one thread unless ``--num-threads`` (or ``OMP_NUM_THREADS`` /
+  ``MKL_NUM_THREADS``) says otherwise (``-1``: torch's own choice): for the small networks of these algorithms one
+  thread is about as fast on an idle CPU and several times faster when other work shares it;
 * ``train --log-formats stdout csv`` also writes SB3's logger output (``progress.csv``, ``progress.json``, ...) into
   the run folder, for scripts that read the ``train/*`` scalars;
 * ``enjoy`` on a run stopped before its final model was saved loads ``best_model.zip`` or the latest checkpoint.
@@ -34,6 +35,7 @@ import sb3_pgx.envs  # noqa: F401
 
 if TYPE_CHECKING:
     from rl_zoo3.exp_manager import ExperimentManager
+    from stable_baselines3.common.vec_env import VecEnv
 
 COMMANDS = (
     ("train", "train an agent (rl-zoo3's train, with sb3-pgx's algorithms and hyperparameters)"),
@@ -117,16 +119,38 @@ def _has_conf_file(argv: Sequence[str]) -> bool:
     return any(arg in ("-conf", "--conf-file") or arg.startswith("--conf-file=") for arg in argv)
 
 
-#: torch threads of ``train`` and ``enjoy`` when ``--num-threads`` is not given (rl-zoo3's default, -1, leaves torch's
-#: own choice, one thread per core). One thread is faster for small networks on CPU: see ``benchmarks/results/threads.md``.
+#: torch threads of ``train``, ``enjoy`` and ``evaluate`` when nothing else says (rl-zoo3's default, -1, leaves torch's
+#: own choice, one thread per core). Small networks: about as fast on an idle CPU, several times faster on a busy one
+#: (``benchmarks/results/threads.md``, ``threads_busy.md``).
 DEFAULT_NUM_THREADS = 1
+#: environment variables that set torch's thread count (read when torch starts): a user who sets them keeps them
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def default_num_threads() -> int:
+    """``DEFAULT_NUM_THREADS``, or -1 (torch's own choice) when a thread environment variable is set."""
+    return -1 if any(os.environ.get(variable) for variable in THREAD_VARIABLES) else DEFAULT_NUM_THREADS
 
 
 def with_default_num_threads(argv: Sequence[str]) -> list[str]:
-    """Append ``--num-threads 1`` unless the user gave ``--num-threads``."""
-    if _option(argv, "--num-threads") is not None:
-        return list(argv)
-    return [*argv, "--num-threads", str(DEFAULT_NUM_THREADS)]
+    """``argv`` after ``--num-threads N`` for our default: any ``--num-threads`` of the user's (abbreviations
+    included, which rl-zoo3's parsers accept) comes later and wins."""
+    return ["--num-threads", str(default_num_threads()), *argv]
+
+
+def asks_for_help(argv: Sequence[str]) -> bool:
+    return any(arg in ("-h", "--help") for arg in argv)
+
+
+@contextmanager
+def help_notes(prog: str, command: str, argv: Sequence[str]) -> Iterator[None]:
+    """After rl-zoo3's ``--help`` output (it exits with code 0), print what we change about its flags."""
+    try:
+        yield
+    except SystemExit as done:
+        if done.code == 0 and asks_for_help(argv):
+            print_help_notes(prog, command)
+        raise
 
 
 #: SB3 logger output formats ``train --log-formats`` accepts (``stable_baselines3.common.logger.configure``)
@@ -137,7 +161,8 @@ def print_help_notes(prog: str, command: str) -> None:
     """After rl-zoo3's ``--help``: our default for ``--num-threads`` differs from the one it prints, and ``train``
     has one flag of ours."""
     print(
-        f"\n{prog}: --num-threads defaults to {DEFAULT_NUM_THREADS} here (the fastest for small networks on CPU); "
+        f"\n{prog}: --num-threads defaults to {DEFAULT_NUM_THREADS} here unless {' or '.join(THREAD_VARIABLES)} is set "
+        "(one thread: about as fast for small networks on an idle CPU, much faster on a busy one); "
         "-1 leaves torch's own choice"
     )
     if command == "train":
@@ -289,7 +314,7 @@ def check_train_arguments(argv: Sequence[str]) -> None:
     import gymnasium as gym
     import rl_zoo3.import_envs  # noqa: F401 (registers the envs of installed optional packages, as train does)
 
-    if any(arg in ("-h", "--help") for arg in argv):
+    if asks_for_help(argv):
         return
     agent = _option(argv, "-i", "--trained-agent")
     if agent and not (agent.endswith(".zip") and os.path.isfile(agent)):
@@ -414,15 +439,17 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             check_hyperparameter_names(self.algo, result[0], self.custom_hyperparams, self.config)
             return result
 
-        def _preprocess_action_noise(self, hyperparams: dict[str, Any], saved_hyperparams: dict[str, Any], env: Any) -> Any:
+        def _preprocess_action_noise(
+            self, hyperparams: dict[str, Any], saved_hyperparams: dict[str, Any], env: VecEnv
+        ) -> dict[str, Any]:
             result = super()._preprocess_action_noise(hyperparams, saved_hyperparams, env)
-            # the zoo tells the Optuna samplers the action dimension of a Box space only (it is for DDPG's noise);
-            # NPG's KL range grows with the number of sub-actions, which MultiDiscrete and MultiBinary spaces have too
+            # the zoo tells the Optuna samplers the action dimension of a Box space only (for DDPG's noise; it keeps
+            # that); NPG's KL range grows with the number of KL terms, which the other spaces have too
             from gymnasium import spaces
 
             from sb3_pgx.samplers import kl_terms
 
-            if isinstance(env.action_space, (spaces.MultiDiscrete, spaces.MultiBinary)):
+            if not isinstance(env.action_space, spaces.Box):
                 self.n_actions = kl_terms(env.action_space)
             return result
 
@@ -620,13 +647,8 @@ def train(argv: Sequence[str], prog: str) -> None:
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]
     try:
-        with sigterm_stops_training(run, prog):
+        with sigterm_stops_training(run, prog), help_notes(prog, "train", argv):
             rl_zoo3.train.train()
-    except SystemExit as done:
-        remove_unstarted_run(run)
-        if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
-            print_help_notes(prog, "train")
-        raise
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM before training started (during it, the zoo saves the model and returns), or Ctrl-C while
         # the model was being saved
@@ -655,11 +677,8 @@ def enjoy(argv: Sequence[str], prog: str) -> None:
     sys.argv = [prog, *with_default_num_threads(argv)]
     rl_zoo3.enjoy.get_model_path = partial(model_path_with_fallback, rl_zoo3.utils.get_model_path, prog)
     try:
-        rl_zoo3.enjoy.enjoy()
-    except SystemExit as done:
-        if done.code == 0 and any(arg in ("-h", "--help") for arg in argv):
-            print_help_notes(prog, "enjoy")
-        raise
+        with help_notes(prog, "enjoy", argv):
+            rl_zoo3.enjoy.enjoy()
     finally:
         rl_zoo3.enjoy.get_model_path = rl_zoo3.utils.get_model_path
 

@@ -6,9 +6,10 @@ algorithm here has a function that draws the raw trial parameters and a converte
 keywords the class accepts (batch sizes are clamped so that every sampled configuration is valid).
 
 Every suggest function takes the trial and ``n_actions``: what rl-zoo3 passes is the action dimension of a Box space
-and 0 otherwise; our command line also passes the number of sub-actions of a MultiDiscrete or MultiBinary space
-(:func:`kl_terms`). KL keywords get the range of their own meaning: sb3-contrib TRPO's ``target_kl`` bounds the KL
-*averaged* over action dimensions, NPG's the KL *summed* over them, so NPG's range is TRPO's times that count.
+and 0 otherwise; our command line passes :func:`kl_terms` for the other spaces (1 for Discrete, the sub-actions of a
+MultiDiscrete or MultiBinary space), and 0 is read as 1. KL keywords get the range of their own meaning: sb3-contrib
+TRPO's ``target_kl`` bounds the KL *averaged* over action dimensions, NPG's the KL *summed* over them, so NPG's
+range is TRPO's times that count.
 """
 
 from __future__ import annotations

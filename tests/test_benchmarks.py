@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -83,7 +82,7 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
     assert done["steps_per_second"] > 0 and done["n_evaluations"] >= 2
     assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"]  # the child's own CPU time (1 torch thread)
-    assert done["cpu_count"] == os.cpu_count() and done["load_average"]["samples"] >= 1
+    assert done["cpu_count"] == benchmark_module("run").usable_cpus() and done["load_average"]["samples"] >= 1
     assert 0 <= done["load_average"]["mean"] <= done["load_average"]["max"]
     assert "--eval-freq 500" in done["command"] and not (run_folder / "train.log").exists()
     from importlib import metadata
@@ -146,10 +145,11 @@ def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
     assert run.oversubscription(jobs=2, threads=0, cpus=4) != ""  # threads <= 0: torch's default, one per CPU
     assert run.oversubscription(jobs=1, threads=0, cpus=4) == ""
     base = ["--name", "g", "--algos", "ppg", "--envs", "CartPole-v1", "--threads", "1"]
-    too_many = ["--jobs", str((os.cpu_count() or 1) + 1)]
+    too_many = ["--jobs", str(run.usable_cpus() + 1)]
     with pytest.raises(SystemExit):
         run.parse_args([*base, *too_many])
     assert run.parse_args([*base, *too_many, "--oversubscribe"])[0].oversubscribe
+    assert run.parse_args([*base, *too_many, "--dry-run"])[0].dry_run  # printing the commands runs nothing
     assert run.load_summary([]) is None
     assert run.load_summary([1.0, 2.0, 3.5]) == {"mean": 2.17, "max": 3.5, "samples": 3}
 
@@ -176,8 +176,8 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
     grid_args = ["--name", "kf", "--algos", "k1", "k3", "--envs", "CartPole-v1", "--seeds", "0", "--logs", str(logs)]
     grid_args += ["--variant", f"k1=ppo_kfold:{conf}", f"k3=ppo_kfold:{conf}"]
     grid_args += ["--params", "k1=n_folds:1", "k3=n_folds:3 fold_aggregation:'parameters' n_envs:2"]
-    grid_args += ["--n-timesteps", "600", "--eval-freq", "300", "--eval-episodes", "1", "--jobs", "2"]
-    run_script("run.py", *grid_args)
+    grid_args += ["--n-timesteps", "600", "--eval-freq", "300", "--eval-episodes", "1", "--jobs", "2", "--oversubscribe"]
+    run_script("run.py", *grid_args)  # (--oversubscribe: two jobs also on a 1-CPU machine)
 
     grid = benchmark_module("grid")
     for label, n_folds, aggregation, n_envs in (("k1", 1, "gradient", 8), ("k3", 3, "parameters", 2)):
@@ -453,4 +453,40 @@ def test_threads_table_reports_medians_and_their_ratio() -> None:
 def test_first_hour_keeps_the_last_lines_a_user_sees() -> None:
     first_hour = benchmark_module("first_hour")
     output = "Loading\n\n 10%|#  \r 50%|#####  \r100%|##########|  \nSaving to logs/ppg   \n"
-    assert first_hour.closing_lines(output, 2) == ["100%|##########|", "Saving to logs/ppg"]
+    assert first_hour.closing_lines(output, 3) == ["Loading", "100%|##########|", "Saving to logs/ppg"]
+
+
+def test_run_records_are_compact_portable_and_read_sb3_csv(tmp_path: Path) -> None:
+    """benchmarks/records.py: a finished run folder -> one JSON record without machine paths; train/* scalars from
+    SB3's progress.csv, none (and said so) for a run without one."""
+    records = benchmark_module("records")
+    logs = tmp_path / "logs" / "g"
+    checkout = tmp_path / "checkout"
+    argv = ["/opt/venv/bin/python", "-m", "sb3_pgx", "train", "--algo", "npg_kfold", "--env", "Hopper-v5"]
+    argv += ["-f", str(logs / "k1_Hopper-v5_s0"), "--conf-file", str(checkout / "benchmarks/conf/kfold/npg_paper.yml")]
+    done = {"status": "done", "argv": argv, "cpu_seconds": 12.3456789, "software": {"torch": "2.13.0", "commit": "abc"}}
+    write_finished_run(logs, "k1", "Hopper-v5", 0, (10.0, 20.123456789), {**done, "run_id": "k1_Hopper-v5_s0"})
+    write_finished_run(logs, "k2", "Hopper-v5", 0, (5.0,), {**done, "run_id": "k2_Hopper-v5_s0"})
+    exp_dir = logs / "k1_Hopper-v5_s0" / "algo" / "Hopper-v5_1"
+    (exp_dir / "progress.csv").write_text(
+        "rollout/ep_rew_mean,time/total_timesteps,train/step_rejected\n1.5,5000,1.0\n2.5,10000,\n"
+    )
+
+    written = records.collect("g", tmp_path / "logs", tmp_path / "records")
+    assert [path.name for path in written] == ["k1_Hopper-v5_s0.json", "k2_Hopper-v5_s0.json"]
+    record = json.loads(written[0].read_text())
+    assert record["schema"] == records.SCHEMA and record["study"] == "g" and record["commit"] == "abc"
+    assert record["zoo_algo"] == "npg_kfold" and "commit" not in record["software"]
+    assert record["command"][:2] == ["python", "-m"]
+    assert record["command"][-3:] == ["RUN", "--conf-file", "benchmarks/conf/kfold/npg_paper.yml"]
+    assert str(tmp_path) not in written[0].read_text() and "/opt/venv" not in written[0].read_text()
+    assert record["cpu_seconds"] == 12.3457  # six significant digits
+    assert record["evaluations"]["timesteps"] == [50000, 100000]
+    assert record["evaluations"]["returns"] == [[10.0, 10.0], [20.1235, 20.1235]]
+    assert record["train"] == {"time/total_timesteps": [5000.0, 10000.0], "train/step_rejected": [1.0, None]}
+    assert record["train_source"] == "progress.csv"
+    assert json.loads(written[1].read_text())["train_source"].startswith("none")
+
+    (logs / "k3_Hopper-v5_s0").mkdir()  # a run without done.json is not a finished run
+    with pytest.raises(ValueError, match="not a finished run"):
+        records.build_record(logs / "k3_Hopper-v5_s0", "g")

@@ -55,13 +55,20 @@ def test_default_conf_file_only_for_our_algorithms():
     assert with_default_conf_file(user) == user
 
 
-def test_one_torch_thread_unless_the_user_says_otherwise():
-    assert with_default_num_threads(["--algo", "ppg"]) == ["--algo", "ppg", "--num-threads", "1"]
-    for user in (["--algo", "ppg", "--num-threads", "4"], ["--num-threads=-1", "--algo", "ppg"]):
-        assert with_default_num_threads(user) == user
+@pytest.fixture
+def no_thread_variables(monkeypatch):
+    for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        monkeypatch.delenv(variable, raising=False)
 
 
-def test_train_and_enjoy_set_one_torch_thread_unless_told(tmp_path, monkeypatch):
+def test_one_torch_thread_unless_the_user_says_otherwise(no_thread_variables, monkeypatch):
+    # the default goes first, so that any --num-threads of the user's (or an abbreviation of it) comes later and wins
+    assert with_default_num_threads(["--algo", "ppg"]) == ["--num-threads", "1", "--algo", "ppg"]
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")  # the user's own thread setting is kept: torch's choice reads it
+    assert with_default_num_threads(["--algo", "ppg"]) == ["--num-threads", "-1", "--algo", "ppg"]
+
+
+def test_train_and_enjoy_set_one_torch_thread_unless_told(tmp_path, monkeypatch, no_thread_variables):
     import torch
 
     from sb3_pgx.cli import main
@@ -75,7 +82,11 @@ def test_train_and_enjoy_set_one_torch_thread_unless_told(tmp_path, monkeypatch)
     assert calls == [1, 1]
     main(["train", *common, "-n", "256", "--eval-freq", "-1", "--num-threads", "-1"])  # -1: torch's own choice
     main(["enjoy", *common, "-n", "10", "--no-render", "--num-threads", "3"])
-    assert calls == [1, 1, 3]
+    main(["enjoy", *common, "-n", "10", "--no-render", "--num-t", "2"])  # argparse accepts abbreviations
+    assert calls == [1, 1, 3, 2]
+    monkeypatch.setenv("MKL_NUM_THREADS", "2")
+    main(["enjoy", *common, "-n", "10", "--no-render"])
+    assert calls == [1, 1, 3, 2]
 
 
 def test_help_names_our_num_threads_default(tmp_path):
@@ -84,6 +95,7 @@ def test_help_names_our_num_threads_default(tmp_path):
         assert result.returncode == 0, result.stderr[-3000:]
         assert "--num-threads defaults to 1 here" in result.stdout
         assert ("--log-formats FORMAT" in result.stdout) == (command == "train")
+        assert not list(tmp_path.iterdir())  # asking for help leaves no run folder
 
 
 def test_log_formats_write_sb3_logger_files_into_the_run_folder(tmp_path, monkeypatch):

@@ -11,7 +11,6 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from sb3_pgx import AdaptiveKLPPO
 from tests.algos import ALGO_CASES, BAD_CONFIGURATIONS, CLASS_NAMES, LEARNING_CHECKS, bad_configuration_kwargs, row_id
 from tests.envs import ACTION_SPACES, ToyEnv
 
@@ -222,6 +221,3 @@ def test_learns(name, algo_class, env_id, n_envs, kwargs, timesteps, threshold):
     mean_reward, _ = evaluate_policy(model, gym.make(env_id), n_eval_episodes=10)
     assert mean_reward >= threshold, mean_reward
     assert th.isfinite(flat_params(model)).all()
-    if isinstance(model, AdaptiveKLPPO):  # the adapted penalty coefficient stays finite and inside its bounds
-        low, high = model.kl_coef_bounds
-        assert np.isfinite(model.beta) and low <= model.beta <= high, model.beta

@@ -235,10 +235,14 @@ def test_statistics_named_after_another_model_are_not_picked_up(tmp_path):
 def test_cli_uses_one_torch_thread_unless_told(ppo_zip, monkeypatch):
     import torch
 
+    for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        monkeypatch.delenv(variable, raising=False)
     calls: list[int] = []
     monkeypatch.setattr(torch, "set_num_threads", calls.append)
     args = [str(ppo_zip), "--env", "CartPole-v1", "--n-episodes", "1"]
     assert evaluate_main(args) == 0
     assert evaluate_main([*args, "--num-threads", "-1"]) == 0  # torch's own choice
     assert evaluate_main([*args, "--num-threads", "2"]) == 0
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")  # the user's thread setting is kept
+    assert evaluate_main(args) == 0
     assert calls == [1, 2]

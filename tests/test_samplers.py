@@ -83,13 +83,14 @@ def test_kl_terms_count_the_independent_action_distributions():
     assert kl_terms(spaces.MultiBinary(5)) == 5
 
 
-@pytest.mark.parametrize(("action", "expected"), [("multidiscrete", 2), ("multibinary", 3), ("box", 2), ("discrete", 0)])
+@pytest.mark.parametrize(("action", "expected"), [("multidiscrete", 2), ("multibinary", 3), ("box", 2), ("discrete", 1)])
 def test_command_line_tells_the_samplers_the_kl_terms(action, expected):
-    """rl-zoo3 passes n_actions only for Box spaces; our command line also counts MultiDiscrete/MultiBinary
-    sub-actions (Discrete keeps the zoo's 0, which the samplers read as one term)."""
+    """rl-zoo3 passes n_actions only for Box spaces; our command line counts the KL terms of the others, and NPG's
+    target_kl range follows."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from sb3_pgx.cli import TrainingRun, experiment_manager_class
+    from sb3_pgx.samplers import KL_PER_DIMENSION
     from tests.envs import ACTION_SPACES, ToyEnv
 
     manager_class = experiment_manager_class(TrainingRun(optimizing=True))
@@ -98,3 +99,12 @@ def test_command_line_tells_the_samplers_the_kl_terms(action, expected):
     env = DummyVecEnv([lambda: ToyEnv(ACTION_SPACES[action])])
     assert manager._preprocess_action_noise({}, {}, env) == {}
     assert manager.n_actions == expected
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    draws = []
+    for _ in range(30):
+        trial = study.ask()
+        draws.append(zoo_sampler("npg")(trial, manager.n_actions, 1, {})["target_kl"])
+        study.tell(trial, 0.0)
+    low, high = KL_PER_DIMENSION
+    assert low * expected <= min(draws) and max(draws) <= high * expected
+    assert expected == 1 or max(draws) > high  # more than one term: the range reaches past one term's

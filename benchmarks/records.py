@@ -1,0 +1,181 @@
+"""Run records: one compact, versioned JSON file per finished benchmark run, without models, logs or machine paths.
+
+A record holds what a report needs to rebuild its numbers: the configuration the run actually used (rl-zoo3's saved
+``config.yml``), the command with paths made relative to the run folder, software versions and git commit, CPU and
+wall seconds, the machine's CPU count and load while it ran, the evaluation curve (every episode's return), and the
+``train/*`` scalars of SB3's logger read from ``progress.csv`` (never from the printed tables; runs made before the
+runner wrote ``progress.csv`` have none, and their record says so).
+
+    python benchmarks/records.py collect kfold_npg_rllab          # benchmarks/logs/<grid>/ -> benchmarks/records/<grid>/
+    python benchmarks/records.py show benchmarks/records/kfold_npg_rllab/npg_k1_Hopper-v5_s0.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import grid
+import numpy as np
+
+SCHEMA = "sb3-pgx-run-record/1"
+RECORDS = Path(__file__).resolve().parent / "records"
+SIGNIFICANT_DIGITS = 6  # of every float in a record: ample for returns and losses, and keeps the files small
+#: keys of ``done.json`` copied into the record as they are
+COPIED = (
+    "algo",
+    "env",
+    "seed",
+    "run_id",
+    "n_timesteps",
+    "trained_timesteps",
+    "n_envs",
+    "eval_freq",
+    "eval_episodes",
+    "effective_eval_freq",
+    "threads",
+    "params",
+    "cpu_seconds",
+    "wall_seconds",
+    "cpu_count",
+    "load_average",
+    "started_at",
+    "finished_at",
+)
+
+
+def compact(value: Any) -> Any:
+    """``value`` as plain JSON: floats rounded to ``SIGNIFICANT_DIGITS`` (NaN and inf as ``None``), numpy scalars and
+    arrays as numbers and lists, anything else that JSON cannot hold as its ``str``."""
+    if isinstance(value, dict):
+        return {str(key): compact(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [compact(item) for item in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        number = float(value)
+        return float(f"{number:.{SIGNIFICANT_DIGITS}g}") if math.isfinite(number) else None
+    if value is None or isinstance(value, str):
+        return value
+    return str(value)
+
+
+def portable_command(argv: list[str], run_folder: Path) -> list[str]:
+    """The run's command as anyone would type it: the interpreter as ``python``, the run folder as ``RUN``, and a
+    path inside the repository checkout it ran from (recognised by ``benchmarks/`` or ``hyperparams/``) relative to
+    that checkout."""
+    recorded = Path(argv[argv.index("-f") + 1]) if "-f" in argv[:-1] else run_folder
+    command = []
+    for i, arg in enumerate(argv):
+        if i == 0 and Path(arg).name.startswith("python"):
+            command.append("python")
+        elif arg == str(recorded):
+            command.append("RUN")
+        elif Path(arg).is_absolute():
+            parts = Path(arg).parts
+            anchor = next((k for k, part in enumerate(parts) if part in ("benchmarks", "hyperparams")), None)
+            command.append(str(Path(*parts[anchor:])) if anchor is not None else arg)
+        else:
+            command.append(arg)
+    return command
+
+
+def read_progress(exp_dir: Path | None) -> dict[str, list[float | None]]:
+    """The ``time/total_timesteps`` and ``train/*`` columns of SB3's ``progress.csv`` (empty without one)."""
+    path = exp_dir / "progress.csv" if exp_dir is not None else None
+    if path is None or not path.is_file():
+        return {}
+    with path.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    keys = sorted({key for row in rows for key in row if key == "time/total_timesteps" or key.startswith("train/")})
+    return {key: [float(row[key]) if row.get(key) not in (None, "") else None for row in rows] for key in keys}
+
+
+def read_evaluations(exp_dir: Path | None) -> dict[str, list]:
+    """Every evaluation: total timesteps, each episode's return and length (``evaluations.npz``)."""
+    if exp_dir is None or not (exp_dir / "evaluations.npz").is_file():
+        return {"timesteps": [], "returns": [], "lengths": []}
+    with np.load(exp_dir / "evaluations.npz") as data:
+        lengths = data["ep_lengths"] if "ep_lengths" in data else np.zeros((len(data["timesteps"]), 0))
+        return {"timesteps": data["timesteps"].tolist(), "returns": data["results"].tolist(), "lengths": lengths.tolist()}
+
+
+def build_record(run_folder: Path, study: str) -> dict[str, Any]:
+    """The record of one finished run folder of a grid (``ValueError`` if the run is not done)."""
+    done = grid.read_json(run_folder / grid.DONE_FILE)
+    if done is None or done.get("status") != "done":
+        raise ValueError(f"{run_folder}: not a finished run (no done.json with status 'done')")
+    exp_dir = grid.experiment_dir(run_folder, done["algo"])
+    argv = done.get("argv") or []
+    train = read_progress(exp_dir)
+    software = dict(done.get("software") or {})
+    return compact(
+        {
+            "schema": SCHEMA,
+            "study": study,
+            **{key: done.get(key) for key in COPIED},
+            "zoo_algo": argv[argv.index("--algo") + 1] if "--algo" in argv[:-1] else done["algo"],
+            "command": portable_command(argv, run_folder),
+            "config": grid.read_zoo_yaml(exp_dir, "config.yml"),
+            "commit": software.pop("commit", "unknown"),
+            "software": software,
+            "evaluations": read_evaluations(exp_dir),
+            "train": train,
+            "train_source": "progress.csv" if train else "none: the run predates progress.csv logging",
+        }
+    )
+
+
+def record_path(records: Path, study: str, run_id: str) -> Path:
+    return records / study / f"{run_id}.json"
+
+
+def collect(study: str, logs: Path, records: Path) -> list[Path]:
+    """Write the record of every finished run of grid ``study`` under ``records/<study>/``; return the files."""
+    written = []
+    for folder in sorted(path for path in (logs / study).iterdir() if (path / grid.DONE_FILE).is_file()):
+        record = build_record(folder, study)
+        path = record_path(records, study, record["run_id"])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        grid.write_json(path, record)
+        written.append(path)
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    collect_parser = commands.add_parser("collect", help="write the records of a grid's finished runs")
+    collect_parser.add_argument("study", help="grid name: its runs are in <logs>/<study>/")
+    collect_parser.add_argument("--logs", type=Path, default=Path(__file__).resolve().parent / "logs")
+    collect_parser.add_argument("--records", type=Path, default=RECORDS)
+    show_parser = commands.add_parser("show", help="summarise one record")
+    show_parser.add_argument("record", type=Path)
+    args = parser.parse_args(argv)
+
+    if args.command == "collect":
+        if not (args.logs / args.study).is_dir():
+            parser.error(f"no grid folder {args.logs / args.study}")
+        written = collect(args.study, args.logs, args.records)
+        total = sum(path.stat().st_size for path in written)
+        print(f"{len(written)} record(s) in {args.records / args.study} ({total / 1024:.0f} KiB)")
+        return 0
+    record = json.loads(args.record.read_text())
+    evaluations = record["evaluations"]
+    final = np.mean(evaluations["returns"][-1]) if evaluations["returns"] else float("nan")
+    print(f"{record['run_id']} ({record['schema']}, commit {record['commit']}): {record['trained_timesteps']} steps")
+    print(f"  {len(evaluations['timesteps'])} evaluations, final mean return {final:.1f}")
+    print(f"  CPU {record['cpu_seconds']} s, wall {record['wall_seconds']} s; train scalars: {record['train_source']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
