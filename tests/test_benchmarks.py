@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -12,6 +13,7 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+import yaml
 
 from tests.zoo import zoo_model
 
@@ -490,3 +492,83 @@ def test_run_records_are_compact_portable_and_read_sb3_csv(tmp_path: Path) -> No
     (logs / "k3_Hopper-v5_s0").mkdir()  # a run without done.json is not a finished run
     with pytest.raises(ValueError, match="not a finished run"):
         records.build_record(logs / "k3_Hopper-v5_s0", "g")
+
+
+def recorded_invocations(report: Path) -> list[list[str]]:
+    """The runner commands a generated report lists under "Runner invocations" (arguments after run.py)."""
+    import shlex
+
+    lines = [line.split("  # ")[0] for line in report.read_text().splitlines() if line.startswith("python benchmarks/run.py")]
+    return [shlex.split(line)[2:] for line in lines]
+
+
+STUDY_NAMES = sorted(path.stem for path in (BENCHMARKS / "studies").glob("*.yml"))
+
+
+@pytest.mark.parametrize("name", STUDY_NAMES)
+def test_study_files_run_the_commands_of_their_published_runs(name: str, monkeypatch) -> None:
+    """Every run a study's report rests on (its recorded runner invocations) is a run of the study file, with the
+    same train command."""
+    run, study = benchmark_module("run"), benchmark_module("study")
+    monkeypatch.chdir(BENCHMARKS.parent)  # the runner resolves hyperparameter paths against the working directory
+    spec = study.load_study(name)
+    study_args, _ = run.parse_args(spec.runner_args())
+    study_specs = set(run.grid_specs(study_args.algos, study_args.envs, study_args.seeds))
+    invocations = recorded_invocations(BENCHMARKS / "results" / f"{name}.md")
+    assert invocations, f"benchmarks/results/{name}.md lists no runner invocation"
+    for argv in invocations:
+        recorded, extra = run.parse_args(argv)
+        for run_spec in run.grid_specs(recorded.algos, recorded.envs, recorded.seeds):
+            assert run_spec in study_specs, f"{run_spec} of `{' '.join(argv)}` is not in the study"
+            folder = Path("RUN")
+            assert run.train_command(run_spec, folder, study_args, []) == run.train_command(run_spec, folder, recorded, extra)
+    assert len(study_specs) == spec.n_runs
+
+
+def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> None:
+    study = benchmark_module("study")
+    good = {
+        "title": "t",
+        "variants": {"ppg": {"algo": "ppg"}},
+        "envs": ["CartPole-v1"],
+        "seeds": [0],
+        "evaluation": {"freq": 1000, "episodes": 2},
+    }
+    bad = [
+        ({"colour": "red"}, "unknown key(s) ['colour']"),
+        ({"reference": "ppo"}, "'reference' 'ppo' is not a variant"),
+        ({"variants": {"ppg": {"algo": "ppg", "hyperparams": "no/such.yml"}}}, "no file no/such.yml"),
+        ({"variants": {"x": {"algorithm": "ppg"}}}, "unknown key(s) ['algorithm']"),
+        ({"seeds": ["0"]}, "'seeds' is a list of integers"),
+        ({"budget": {"Hopper-v5": 10}}, "'budget' is an integer or a mapping from the study's envs"),
+    ]
+    for change, message in bad:
+        (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, **change}))
+        with pytest.raises(study.StudyError, match=re.escape(message)):
+            study.load_study("s", tmp_path)
+    (tmp_path / "s.yml").write_text(yaml.safe_dump(good))
+    loaded = study.load_study("s", tmp_path)
+    assert loaded.runner_args()[:6] == ["--name", "s", "--algos", "ppg", "--envs", "CartPole-v1"]
+    with pytest.raises(study.StudyError, match=r"no study 'nope' \(known: s\)"):
+        study.load_study("nope", tmp_path)
+
+
+def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
+    listed = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "list"], cwd=BENCHMARKS.parent, capture_output=True, text=True, timeout=TIMEOUT
+    )
+    assert listed.returncode == 0, listed.stderr
+    assert all(name in listed.stdout for name in STUDY_NAMES)
+    dry = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "run", "ppg_lunarlander", "--dry-run"],
+        cwd=BENCHMARKS.parent,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert dry.returncode == 0, dry.stderr
+    assert dry.stdout.count("sb3_pgx train --algo") == 6, dry.stdout
+    unknown = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "run", "nope"], cwd=BENCHMARKS.parent, capture_output=True, text=True
+    )
+    assert unknown.returncode == 2 and unknown.stderr.startswith("python -m benchmarks: error: no study 'nope'")

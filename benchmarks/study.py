@@ -1,0 +1,175 @@
+"""A benchmark study as data: ``benchmarks/studies/<name>.yml``, read, checked, and turned into runner arguments.
+
+A study file names what is compared and how::
+
+    title: PPG against PPO on LunarLander-v3
+    variants:                     # run label -> zoo algorithm, optional hyperparameter file and overrides
+      ppg: {algo: ppg}            # the bundled hyperparams/ppg.yml (or rl-zoo3's own file)
+      ppo: {algo: ppo, hyperparams: benchmarks/conf/ppo.yml}
+      npg_reject: {algo: npg, hyperparams: hyperparams/npg.yml, overrides: {reject_bad_steps: "True"}}
+    envs: [LunarLander-v3]
+    seeds: [0, 1, 2]
+    budget: 1000000               # or per env: {Hopper-v5: 500000, LunarLander-v3: 1000000}
+    evaluation: {freq: 25000, episodes: 10}
+    reference: ppo                # the variant the ratios are computed against
+    thresholds: {LunarLander-v3: 200}
+    report: comparison            # benchmarks/report.py; or a script: {script: kfold_tables.py, args: [...]}
+
+Override values are Python expressions, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a string). Paths are
+relative to the repository's root.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+REPO = Path(__file__).resolve().parent.parent
+STUDIES = Path(__file__).resolve().parent / "studies"
+KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report", "notes"}
+VARIANT_KEYS = {"algo", "hyperparams", "overrides"}
+
+
+class StudyError(ValueError):
+    """A study file that cannot be read or is not valid: the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One run label: zoo algorithm ``algo`` with hyperparameter file ``hyperparams`` (``None``: the bundled or
+    rl-zoo3 file) and rl-zoo3 ``--hyperparams`` overrides (key -> Python expression)."""
+
+    label: str
+    algo: str
+    hyperparams: str | None = None
+    overrides: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    title: str
+    variants: tuple[Variant, ...]
+    envs: tuple[str, ...]
+    seeds: tuple[int, ...]
+    budget: int | dict[str, int] | None
+    eval_freq: int
+    eval_episodes: int
+    reference: str | None
+    thresholds: dict[str, float]
+    report: str | dict[str, Any]
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.variants) * len(self.envs) * len(self.seeds)
+
+    def runner_args(self, jobs: int = 2, threads: int = 1) -> list[str]:
+        """The ``benchmarks/run.py`` arguments that run this study (resuming what is done)."""
+        args = ["--name", self.name, "--algos", *(v.label for v in self.variants), "--envs", *self.envs]
+        args += ["--seeds", *map(str, self.seeds)]
+        if isinstance(self.budget, dict):
+            args += ["--budget", *(f"{env}={steps}" for env, steps in self.budget.items())]
+        elif self.budget is not None:
+            args += ["--n-timesteps", str(self.budget)]
+        confs = [f"{v.algo}={v.hyperparams}" for v in self.variants if v.label == v.algo and v.hyperparams]
+        variants = [f"{v.label}={v.algo}:{variant_file(v)}" for v in self.variants if v.label != v.algo]
+        params = [f"{v.label}={' '.join(f'{k}:{x}' for k, x in v.overrides.items())}" for v in self.variants if v.overrides]
+        for flag, values in (("--conf", confs), ("--variant", variants), ("--params", params)):
+            if values:
+                args += [flag, *values]
+        args += ["--eval-freq", str(self.eval_freq), "--eval-episodes", str(self.eval_episodes)]
+        return [*args, "--jobs", str(jobs), "--threads", str(threads), "--status-every", "600"]
+
+    def report_args(self) -> tuple[str, list[str]]:
+        """The report script (in ``benchmarks/``) and its arguments."""
+        if self.report == "comparison":
+            args = ["--name", self.name] + (["--reference", self.reference] if self.reference else [])
+            if self.thresholds:
+                args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
+            return "report.py", args
+        assert isinstance(self.report, dict)
+        return str(self.report["script"]), [str(arg) for arg in self.report.get("args", [])]
+
+
+def variant_file(variant: Variant) -> str:
+    """The hyperparameter file of a variant run under its own label: its own, else the bundled one."""
+    if variant.hyperparams:
+        return variant.hyperparams
+    bundled = Path("hyperparams") / f"{variant.algo}.yml"
+    if not (REPO / bundled).is_file():
+        raise StudyError(f"variant {variant.label!r}: no hyperparams file given and no bundled {bundled}")
+    return str(bundled)
+
+
+def _require(condition: bool, where: str, message: str) -> None:
+    if not condition:
+        raise StudyError(f"{where}: {message}")
+
+
+def _variant(label: str, data: Any, where: str) -> Variant:
+    _require(isinstance(data, dict), where, f"variant {label!r} must be a mapping with 'algo'")
+    _require(not (unknown := set(data) - VARIANT_KEYS), where, f"variant {label!r}: unknown key(s) {sorted(unknown)}")
+    _require(isinstance(data.get("algo"), str), where, f"variant {label!r}: 'algo' (a zoo key) is required")
+    hyperparams = data.get("hyperparams")
+    if hyperparams is not None:
+        _require((REPO / hyperparams).is_file(), where, f"variant {label!r}: no file {hyperparams}")
+    overrides = data.get("overrides") or {}
+    _require(isinstance(overrides, dict), where, f"variant {label!r}: 'overrides' must map keys to values")
+    return Variant(label, data["algo"], hyperparams, {str(k): str(v) for k, v in overrides.items()})
+
+
+def load_study(name: str, folder: Path = STUDIES) -> Study:
+    """Read and check ``<folder>/<name>.yml`` (``StudyError`` names the problem)."""
+    path = folder / f"{name}.yml"
+    where = str(path.relative_to(REPO)) if path.is_relative_to(REPO) else str(path)
+    if not path.is_file():
+        known = ", ".join(sorted(study_names(folder))) or "none"
+        raise StudyError(f"no study {name!r} (known: {known})")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise StudyError(f"{where}: not valid YAML: {error}") from None
+    _require(isinstance(data, dict), where, "a study file is a mapping")
+    _require(not (unknown := set(data) - KEYS), where, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(KEYS)}")
+    for key in ("title", "variants", "envs", "seeds", "evaluation"):
+        _require(key in data, where, f"{key!r} is required")
+    _require(isinstance(data["variants"], dict) and data["variants"], where, "'variants' maps run labels to variants")
+    variants = tuple(_variant(str(label), spec, where) for label, spec in data["variants"].items())
+    _require(isinstance(data["envs"], list) and data["envs"], where, "'envs' is a list of env ids")
+    seeds = data["seeds"]
+    _require(isinstance(seeds, list) and all(isinstance(s, int) for s in seeds), where, "'seeds' is a list of integers")
+    budget = data.get("budget")
+    _require(
+        budget is None or isinstance(budget, int) or (isinstance(budget, dict) and set(budget) <= set(data["envs"])),
+        where,
+        "'budget' is an integer or a mapping from the study's envs to integers",
+    )
+    evaluation = data["evaluation"]
+    _require(
+        isinstance(evaluation, dict) and {"freq", "episodes"} <= set(evaluation), where, "'evaluation' needs freq and episodes"
+    )
+    reference = data.get("reference")
+    labels = [v.label for v in variants]
+    _require(reference is None or reference in labels, where, f"'reference' {reference!r} is not a variant ({labels})")
+    report = data.get("report", "comparison")
+    _require(report == "comparison" or (isinstance(report, dict) and "script" in report), where, "bad 'report'")
+    return Study(
+        name=name,
+        title=str(data["title"]),
+        variants=variants,
+        envs=tuple(data["envs"]),
+        seeds=tuple(seeds),
+        budget=budget,
+        eval_freq=int(evaluation["freq"]),
+        eval_episodes=int(evaluation["episodes"]),
+        reference=reference,
+        thresholds={str(env): float(value) for env, value in (data.get("thresholds") or {}).items()},
+        report=report,
+    )
+
+
+def study_names(folder: Path = STUDIES) -> list[str]:
+    return sorted(path.stem for path in folder.glob("*.yml"))
