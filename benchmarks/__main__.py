@@ -4,6 +4,7 @@
     python -m benchmarks run ppg_lunarlander       # run or resume it (2 runs at a time, one torch thread each)
     python -m benchmarks run ppg_lunarlander --dry-run
     python -m benchmarks report ppg_lunarlander    # benchmarks/results/ppg_lunarlander.md and its plots
+    python -m benchmarks report --all --check      # exit 0 only if every study's report equals its rebuild
 
 ``run`` and ``report`` call ``benchmarks/run.py`` and the study's report script with the arguments the study file
 implies, so a study runs exactly as its runner command would.
@@ -12,8 +13,10 @@ implies, so a study runs exactly as its runner command would.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import sys
+import tempfile
 from pathlib import Path
 
 BENCHMARKS = Path(__file__).resolve().parent
@@ -52,10 +55,37 @@ def run_study(name: str, jobs: int, dry_run: bool) -> int:
     return run.main(args)
 
 
-def report_study(name: str) -> int:
+def report_study(name: str, out: Path = RESULTS) -> int:
+    """Build a study's report (markdown and plots) into ``out``."""
     script, args = load_study(name).report_args()
     module = importlib.import_module(Path(script).stem)
-    return int(module.main(args) or 0)
+    return int(module.main([*args, "--out", str(out)]) or 0)
+
+
+def check_report(name: str) -> str:
+    """'' if the committed report of study ``name`` equals its rebuild from the committed runs, else why not."""
+    committed = RESULTS / f"{name}.md"
+    if not committed.is_file():
+        return "no committed report"
+    if not done_runs(name):
+        return f"cannot rebuild: no finished runs committed in benchmarks/logs/{name}"
+    with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:
+        if report_study(name, Path(tmp)) != 0:
+            return "the report script failed"
+        rebuilt = (Path(tmp) / f"{name}.md").read_text().splitlines()
+    differences = [line for line in difflib.unified_diff(committed.read_text().splitlines(), rebuilt, lineterm="", n=0)]
+    changed = [line for line in differences if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+    return f"differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}" if changed else ""
+
+
+def check_reports(names: list[str]) -> int:
+    failures = 0
+    for name in names:
+        problem = check_report(name)
+        failures += bool(problem)
+        print(f"{name}: {problem or 'equals its rebuild'}")
+    print(f"{len(names) - failures} of {len(names)} report(s) equal their rebuild")
+    return 1 if failures else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,14 +97,21 @@ def main(argv: list[str] | None = None) -> int:
     run_parser.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
     run_parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     report_parser = commands.add_parser("report", help="build a study's report from its finished runs")
-    report_parser.add_argument("study")
+    report_parser.add_argument("study", nargs="?", help="the study (or --all)")
+    report_parser.add_argument("--all", action="store_true", help="every study")
+    report_parser.add_argument("--check", action="store_true", help="rebuild elsewhere and compare with the committed report")
     args = parser.parse_args(argv)
+    if args.command == "report" and bool(args.study) == args.all:
+        parser.error("report: give one STUDY or --all")
     try:
         if args.command == "list":
             return list_studies()
         if args.command == "run":
             return run_study(args.study, args.jobs, args.dry_run)
-        return report_study(args.study)
+        names = study_names() if args.all else [load_study(args.study).name]
+        if args.check:
+            return check_reports(names)
+        return max(report_study(name) for name in names)
     except StudyError as error:
         print(f"python -m benchmarks: error: {error}", file=sys.stderr)
         return 2

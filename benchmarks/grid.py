@@ -151,13 +151,27 @@ def relative_to_repo(path: Path | str) -> str:
         return str(path)
 
 
+#: top-level folders of the repository that recorded paths point into
+REPO_FOLDERS = ("benchmarks", "hyperparams", "examples", "sb3_pgx")
+
+
+def portable_path(arg: str) -> str:
+    """An absolute path into any checkout of this repository (this one, a worktree, another machine's) relative to
+    that checkout's root, recognised by its first top-level folder; any other argument unchanged."""
+    parts = Path(arg).parts
+    if not Path(arg).is_absolute():
+        return arg
+    anchor = next((i for i, part in enumerate(parts) if part in REPO_FOLDERS), None)
+    return str(Path(*parts[anchor:])) if anchor is not None else arg
+
+
 def repo_relative_command(command: str) -> str:
-    """A recorded command as run from the repository's root: this checkout's absolute paths made relative to it, and
-    the interpreter's path (the runner's ``sys.executable``) shown as ``python``."""
-    program, _, rest = command.partition(" ")
+    """A recorded command as run from the repository's root, whichever checkout recorded it: paths into the checkout
+    made relative to it, and the interpreter's path (the runner's ``sys.executable``) shown as ``python``."""
+    program, *rest = command.split(" ")
     if Path(program).is_absolute() and Path(program).name.startswith("python"):
-        command = f"python {rest}" if rest else "python"
-    return command.replace(f"{REPO}/", "")
+        program = "python"
+    return " ".join([program, *(portable_path(arg) for arg in rest)])
 
 
 def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:

@@ -69,23 +69,11 @@ def compact(value: Any) -> Any:
 
 
 def portable_command(argv: list[str], run_folder: Path) -> list[str]:
-    """The run's command as anyone would type it: the interpreter as ``python``, the run folder as ``RUN``, and a
-    path inside the repository checkout it ran from (recognised by ``benchmarks/`` or ``hyperparams/``) relative to
-    that checkout."""
-    recorded = Path(argv[argv.index("-f") + 1]) if "-f" in argv[:-1] else run_folder
-    command = []
-    for i, arg in enumerate(argv):
-        if i == 0 and Path(arg).name.startswith("python"):
-            command.append("python")
-        elif arg == str(recorded):
-            command.append("RUN")
-        elif Path(arg).is_absolute():
-            parts = Path(arg).parts
-            anchor = next((k for k, part in enumerate(parts) if part in ("benchmarks", "hyperparams")), None)
-            command.append(str(Path(*parts[anchor:])) if anchor is not None else arg)
-        else:
-            command.append(arg)
-    return command
+    """The run's command as anyone would type it: the interpreter as ``python``, the run folder as ``RUN``, and paths
+    into the checkout it ran from relative to that checkout (``grid.portable_path``)."""
+    recorded = argv[argv.index("-f") + 1] if "-f" in argv[:-1] else str(run_folder)
+    program = ["python"] if argv and Path(argv[0]).name.startswith("python") else argv[:1]
+    return program + ["RUN" if arg == recorded else grid.portable_path(arg) for arg in argv[1:]]
 
 
 def read_progress(exp_dir: Path | None) -> dict[str, list[float | None]]:

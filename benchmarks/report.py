@@ -14,7 +14,6 @@ import argparse
 import sys
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -328,10 +327,7 @@ def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
     lines = ["## Commands", ""]
     if invocations:
         lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
-        lines += [
-            f"{inv['command']}  # {inv.get('date', '')}, cwd {grid.relative_to_repo(inv['cwd']) if inv.get('cwd') else '?'}"
-            for inv in invocations
-        ]
+        lines += [f"{inv['command']}  # {inv.get('date', '')}, from the repository's root" for inv in invocations]
         lines += ["```", ""]
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
         jobs = sorted({str(inv.get("jobs")) for inv in invocations})
@@ -367,9 +363,8 @@ def render_markdown(
     plots: dict[str, str],
     reference: str,
 ) -> str:
-    date = datetime.now().astimezone().isoformat(timespec="seconds")
     logs = grid.relative_to_repo(folder)
-    lines = [f"# Benchmark `{name}`", "", f"Report generated {date} from `{logs}`.", "", *describe_budget(runs), ""]
+    lines = [f"# Benchmark `{name}`", "", f"Report built from the runs in `{logs}`.", "", *describe_budget(runs), ""]
     lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
     for env, summaries in table.items():
         threshold, source = thresholds[env]

@@ -572,3 +572,20 @@ def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
         [sys.executable, "-m", "benchmarks", "run", "nope"], cwd=BENCHMARKS.parent, capture_output=True, text=True
     )
     assert unknown.returncode == 2 and unknown.stderr.startswith("python -m benchmarks: error: no study 'nope'")
+
+
+def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_path: Path, monkeypatch) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("benchmarks_command_line", BENCHMARKS / "__main__.py")
+    assert spec is not None and spec.loader is not None
+    command_line = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(command_line)
+    committed = (BENCHMARKS / "results" / "npg_hopper.md").read_text()
+    monkeypatch.setattr(command_line, "RESULTS", tmp_path)
+    (tmp_path / "npg_hopper.md").write_text(committed)
+    assert command_line.check_report("npg_hopper") == ""  # the committed runs rebuild the committed report
+    final_row = next(line for line in committed.splitlines() if line.startswith("| npg_reject |"))
+    (tmp_path / "npg_hopper.md").write_text(committed.replace(final_row, final_row.replace("| 3 |", "| 4 |", 1)))
+    assert command_line.check_report("npg_hopper").startswith("differs from its rebuild in 2 line(s)")
+    assert command_line.check_report("kl_penalty").startswith("no committed report")  # (none in tmp_path)
