@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import shlex
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from measurement import machine_line, publish
 
 PROG = ["python", "-m", "sb3_pgx"]
 
@@ -102,17 +103,8 @@ def main(argv: list[str] | None = None) -> int:
             if number == 1:
                 saved = sorted(p.name for p in (Path(tmp) / "logs" / "ppg" / "LunarLander-v3_1").glob("*.zip"))
                 lines += [f"   Saved in `logs/ppg/LunarLander-v3_1/`: {', '.join(f'`{n}`' for n in saved) or 'nothing'}.", ""]
-    lines += [
-        f"Machine: {os.cpu_count()} CPUs, {platform.machine()}, Python {platform.python_version()}, "
-        f"load average {os.getloadavg()[0]:.2f} at the end; {time.strftime('%Y-%m-%d')}.",
-        "",
-        "Rebuild: `python benchmarks/first_hour.py " + " ".join(argv if argv is not None else sys.argv[1:]) + "`",
-    ]
-    report = "\n".join(lines) + "\n"
-    print(report)
-    if args.out:
-        args.out.write_text(report)
-    return 0
+    lines.append(machine_line(f"load average {os.getloadavg()[0]:.2f} at the end; {time.strftime('%Y-%m-%d')}"))
+    return publish(lines, "first_hour.py", argv, args.out)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import resource
 import statistics
 import subprocess
@@ -28,6 +27,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from measurement import machine_line, publish
 
 #: (zoo key, env id, timesteps): each budget covers several updates of the bundled entry (MLP policies only).
 CASES: tuple[tuple[str, str, int], ...] = (
@@ -171,16 +172,9 @@ def main(argv: list[str] | None = None) -> int:
         "",
         *table(samples),
         "",
-        f"Machine: {os.cpu_count()} CPUs, {platform.processor() or platform.machine()}, Python {platform.python_version()}; "
-        f"load average before each run {min(loads):.2f}–{max(loads):.2f}; started {started}.",
-        "",
-        "Rebuild: `python benchmarks/threads.py " + " ".join(argv if argv is not None else sys.argv[1:]) + "`",
+        machine_line(f"load average before each run {min(loads):.2f}–{max(loads):.2f}; started {started}"),
     ]
-    report = "\n".join(lines) + "\n"
-    print(report)
-    if args.out:
-        args.out.write_text(report)
-    return 0
+    return publish(lines, "threads.py", argv, args.out)
 
 
 if __name__ == "__main__":
