@@ -6,6 +6,8 @@
     python -m benchmarks report ppg_lunarlander    # benchmarks/results/ppg_lunarlander.md and its plots
     python -m benchmarks report --all --check      # exit 0 only if every study's report equals its rebuild
 
+Run it from the repository's root. A report whose runs were not committed cannot be rebuilt, so it fails the check.
+
 ``run`` and ``report`` call ``benchmarks/run.py`` and the study's report script with the arguments the study file
 implies, so a study runs exactly as its runner command would.
 """
@@ -30,8 +32,10 @@ RESULTS = BENCHMARKS / "results"
 
 
 def done_runs(name: str, logs: Path = LOGS) -> int:
-    folder = logs / name
-    return sum(1 for path in folder.glob(f"*/{grid.DONE_FILE}")) if folder.is_dir() else 0
+    """How many of the study's own runs have finished (a ``done.json`` in their run folder)."""
+    study = load_study(name)
+    specs = [grid.RunSpec(v.label, env, seed) for v in study.variants for env in study.envs for seed in study.seeds]
+    return sum((grid.run_dir(logs, name, spec) / grid.DONE_FILE).is_file() for spec in specs)
 
 
 def list_studies() -> int:
@@ -47,12 +51,15 @@ def list_studies() -> int:
     return 0
 
 
-def run_study(name: str, jobs: int, dry_run: bool) -> int:
+def run_study(name: str, jobs: int, threads: int, flags: list[str]) -> int:
     import run
 
-    args = load_study(name).runner_args(jobs=jobs) + (["--dry-run"] if dry_run else [])
-    sys.argv[0] = "benchmarks/run.py"  # the command recorded in grid.json runs the same grid again
-    return run.main(args)
+    args = load_study(name).runner_args(jobs=jobs, threads=threads) + flags
+    program, sys.argv[0] = sys.argv[0], "benchmarks/run.py"  # grid.json records a command that runs the grid again
+    try:
+        return run.main(args)
+    finally:
+        sys.argv[0] = program
 
 
 def report_study(name: str, out: Path = RESULTS) -> int:
@@ -67,14 +74,16 @@ def check_report(name: str) -> str:
     committed = RESULTS / f"{name}.md"
     if not committed.is_file():
         return "no committed report"
+    if load_study(name).report != "comparison":
+        return "cannot check: a script report (it writes its own files)"
     if not done_runs(name):
         return f"cannot rebuild: no finished runs committed in benchmarks/logs/{name}"
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:
         if report_study(name, Path(tmp)) != 0:
             return "the report script failed"
         rebuilt = (Path(tmp) / f"{name}.md").read_text().splitlines()
-    differences = [line for line in difflib.unified_diff(committed.read_text().splitlines(), rebuilt, lineterm="", n=0)]
-    changed = [line for line in differences if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+    diff = list(difflib.unified_diff(committed.read_text().splitlines(), rebuilt, lineterm="", n=0))[2:]  # no headers
+    changed = [line for line in diff if not line.startswith("@@")]
     return f"differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}" if changed else ""
 
 
@@ -95,7 +104,9 @@ def main(argv: list[str] | None = None) -> int:
     run_parser = commands.add_parser("run", help="run or resume a study")
     run_parser.add_argument("study")
     run_parser.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
+    run_parser.add_argument("--threads", type=int, default=1, help="torch threads per run (default 1)")
     run_parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    run_parser.add_argument("--oversubscribe", action="store_true", help="allow more threads than CPUs")
     report_parser = commands.add_parser("report", help="build a study's report from its finished runs")
     report_parser.add_argument("study", nargs="?", help="the study (or --all)")
     report_parser.add_argument("--all", action="store_true", help="every study")
@@ -107,7 +118,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "list":
             return list_studies()
         if args.command == "run":
-            return run_study(args.study, args.jobs, args.dry_run)
+            flags = [flag for flag, on in (("--dry-run", args.dry_run), ("--oversubscribe", args.oversubscribe)) if on]
+            return run_study(args.study, args.jobs, args.threads, flags)
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:
             return check_reports(names)

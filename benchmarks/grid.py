@@ -20,6 +20,8 @@ import gzip
 import json
 import os
 import platform
+import re
+import shlex
 import subprocess
 import zipfile
 from dataclasses import asdict, dataclass
@@ -156,22 +158,30 @@ REPO_FOLDERS = ("benchmarks", "hyperparams", "examples", "sb3_pgx")
 
 
 def portable_path(arg: str) -> str:
-    """An absolute path into any checkout of this repository (this one, a worktree, another machine's) relative to
-    that checkout's root, recognised by its first top-level folder; any other argument unchanged."""
-    parts = Path(arg).parts
-    if not Path(arg).is_absolute():
+    """An absolute path into a checkout of this repository relative to that checkout's root: this checkout's by its
+    location, another's (a worktree, another machine) by its first top-level folder of the repository (a heuristic:
+    ``/data/benchmarks/x`` becomes ``benchmarks/x`` too). Any other argument unchanged."""
+    path = Path(arg)
+    if not path.is_absolute():
         return arg
-    anchor = next((i for i, part in enumerate(parts) if part in REPO_FOLDERS), None)
-    return str(Path(*parts[anchor:])) if anchor is not None else arg
+    if path.is_relative_to(REPO):
+        return str(path.relative_to(REPO))
+    anchor = next((i for i, part in enumerate(path.parts) if part in REPO_FOLDERS), None)
+    return str(Path(*path.parts[anchor:])) if anchor is not None else arg
+
+
+#: an absolute path inside a command-line argument: the whole argument, or after ``KEY=`` or ``ALGO:``
+_EMBEDDED_PATH = re.compile(r"(^|[=:])(/[^=:]+)$")
 
 
 def repo_relative_command(command: str) -> str:
     """A recorded command as run from the repository's root, whichever checkout recorded it: paths into the checkout
-    made relative to it, and the interpreter's path (the runner's ``sys.executable``) shown as ``python``."""
-    program, *rest = command.split(" ")
+    (also in ``ALGO=PATH`` and ``LABEL=ALGO:PATH`` arguments) made relative to it, and the interpreter's path shown
+    as ``python``."""
+    program, *rest = shlex.split(command)
     if Path(program).is_absolute() and Path(program).name.startswith("python"):
         program = "python"
-    return " ".join([program, *(portable_path(arg) for arg in rest)])
+    return shlex.join([program, *(_EMBEDDED_PATH.sub(lambda m: m[1] + portable_path(m[2]), arg) for arg in rest)])
 
 
 def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:

@@ -11,6 +11,7 @@ running, failed, interrupted, not started) are listed as incomplete and left out
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -322,12 +323,19 @@ def _natural(text: str) -> tuple[int, float | str]:
         return 1, text
 
 
+def invoked_from(invocation: dict[str, Any]) -> str:
+    """Where a runner command was run: the repository's root when it names the runner as ``benchmarks/run.py``."""
+    if shlex.split(invocation["command"])[1:2] == ["benchmarks/run.py"]:
+        return "from the repository's root"
+    return f"cwd {grid.portable_path(invocation['cwd'])}" if invocation.get("cwd") else "cwd unknown"
+
+
 def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
     invocations = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
     lines = ["## Commands", ""]
     if invocations:
         lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
-        lines += [f"{inv['command']}  # {inv.get('date', '')}, from the repository's root" for inv in invocations]
+        lines += [f"{inv['command']}  # {inv.get('date', '')}, {invoked_from(inv)}" for inv in invocations]
         lines += ["```", ""]
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
         jobs = sorted({str(inv.get("jobs")) for inv in invocations})

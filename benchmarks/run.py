@@ -119,8 +119,9 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         "--variant",
         nargs="+",
         default=[],
-        metavar="LABEL=ALGO:PATH",
-        help="a run label (use it in --algos) that trains zoo algo ALGO with hyperparameter file PATH",
+        metavar="LABEL=ALGO[:PATH]",
+        help="a run label (use it in --algos) that trains zoo algo ALGO with hyperparameter file PATH (without PATH: "
+        "the file `train` picks, ours or rl-zoo3's)",
     )
     parser.add_argument(
         "--params",
@@ -152,13 +153,10 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         args.budget = {env: int(float(n)) for env, n in (item.split("=", 1) for item in args.budget)}
         args.conf = {algo: str(Path(path).resolve()) for algo, path in (item.split("=", 1) for item in args.conf)}
         args.params = {label: rest.split() for label, rest in (item.split("=", 1) for item in args.params)}
-        args.variant = {
-            label: (algo, str(Path(path).resolve()))
-            for label, (algo, path) in ((lbl, rest.split(":", 1)) for lbl, rest in (v.split("=", 1) for v in args.variant))
-        }
+        args.variant = {label: variant_algo_and_file(rest) for label, rest in (v.split("=", 1) for v in args.variant)}
     except ValueError:
         parser.error(
-            "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO:PATH and --params LABEL=OVERRIDES"
+            "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO[:PATH] and --params LABEL=OVERRIDES"
         )
     if unknown := sorted(set(args.params) - set(args.algos)):
         parser.error(f"--params for label(s) not in --algos: {', '.join(unknown)}")
@@ -191,6 +189,12 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
     if spec.algo in args.params:  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
         command += ["--hyperparams", *args.params[spec.algo]]
     return command + extra
+
+
+def variant_algo_and_file(text: str) -> tuple[str, str | None]:
+    """``ALGO:PATH`` -> (ALGO, absolute PATH); ``ALGO`` -> (ALGO, None)."""
+    algo, _, path = text.partition(":")
+    return algo, str(Path(path).resolve()) if path else None
 
 
 def oversubscription(jobs: int, threads: int, cpus: int) -> str:

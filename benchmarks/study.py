@@ -4,19 +4,20 @@ A study file names what is compared and how::
 
     title: PPG against PPO on LunarLander-v3
     variants:                     # run label -> zoo algorithm, optional hyperparameter file and overrides
-      ppg: {algo: ppg}            # the bundled hyperparams/ppg.yml (or rl-zoo3's own file)
+      ppg: {algo: ppg}            # the file `train` picks: the bundled hyperparams/ppg.yml, else rl-zoo3's
       ppo: {algo: ppo, hyperparams: benchmarks/conf/ppo.yml}
-      npg_reject: {algo: npg, hyperparams: hyperparams/npg.yml, overrides: {reject_bad_steps: "True"}}
+      npg_reject: {algo: npg, overrides: {reject_bad_steps: "True"}}
     envs: [LunarLander-v3]
     seeds: [0, 1, 2]
     budget: 1000000               # or per env: {Hopper-v5: 500000, LunarLander-v3: 1000000}
     evaluation: {freq: 25000, episodes: 10}
-    reference: ppo                # the variant the ratios are computed against
+    reference: ppo                # the variant the ratios are computed against (default: the first)
     thresholds: {LunarLander-v3: 200}
-    report: comparison            # benchmarks/report.py; or a script: {script: kfold_tables.py, args: [...]}
+    report: comparison            # benchmarks/report.py (the default)
 
-Override values are Python expressions, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a string). Paths are
-relative to the repository's root.
+Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
+string). Paths are relative to the repository's root. ``report`` may also name another script of ``benchmarks/``
+that takes ``--out`` (``{script: kfold_tables.py, args: [...]}``); such reports are built but not checked.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parent.parent
 STUDIES = Path(__file__).resolve().parent / "studies"
-KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report", "notes"}
+KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report"}
 VARIANT_KEYS = {"algo", "hyperparams", "overrides"}
 
 
@@ -39,8 +40,8 @@ class StudyError(ValueError):
 
 @dataclass(frozen=True)
 class Variant:
-    """One run label: zoo algorithm ``algo`` with hyperparameter file ``hyperparams`` (``None``: the bundled or
-    rl-zoo3 file) and rl-zoo3 ``--hyperparams`` overrides (key -> Python expression)."""
+    """One run label: zoo algorithm ``algo`` with hyperparameter file ``hyperparams`` (``None``: the file ``train``
+    picks, the bundled one or rl-zoo3's) and rl-zoo3 ``--hyperparams`` overrides (key -> Python expression)."""
 
     label: str
     algo: str
@@ -75,7 +76,9 @@ class Study:
         elif self.budget is not None:
             args += ["--n-timesteps", str(self.budget)]
         confs = [f"{v.algo}={v.hyperparams}" for v in self.variants if v.label == v.algo and v.hyperparams]
-        variants = [f"{v.label}={v.algo}:{variant_file(v)}" for v in self.variants if v.label != v.algo]
+        variants = [
+            f"{v.label}={v.algo}" + (f":{v.hyperparams}" if v.hyperparams else "") for v in self.variants if v.label != v.algo
+        ]
         params = [f"{v.label}={' '.join(f'{k}:{x}' for k, x in v.overrides.items())}" for v in self.variants if v.overrides]
         for flag, values in (("--conf", confs), ("--variant", variants), ("--params", params)):
             if values:
@@ -86,22 +89,12 @@ class Study:
     def report_args(self) -> tuple[str, list[str]]:
         """The report script (in ``benchmarks/``) and its arguments."""
         if self.report == "comparison":
-            args = ["--name", self.name] + (["--reference", self.reference] if self.reference else [])
+            args = ["--name", self.name, "--reference", self.reference or self.variants[0].label]
             if self.thresholds:
                 args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
             return "report.py", args
         assert isinstance(self.report, dict)
         return str(self.report["script"]), [str(arg) for arg in self.report.get("args", [])]
-
-
-def variant_file(variant: Variant) -> str:
-    """The hyperparameter file of a variant run under its own label: its own, else the bundled one."""
-    if variant.hyperparams:
-        return variant.hyperparams
-    bundled = Path("hyperparams") / f"{variant.algo}.yml"
-    if not (REPO / bundled).is_file():
-        raise StudyError(f"variant {variant.label!r}: no hyperparams file given and no bundled {bundled}")
-    return str(bundled)
 
 
 def _require(condition: bool, where: str, message: str) -> None:
@@ -116,9 +109,11 @@ def _variant(label: str, data: Any, where: str) -> Variant:
     hyperparams = data.get("hyperparams")
     if hyperparams is not None:
         _require((REPO / hyperparams).is_file(), where, f"variant {label!r}: no file {hyperparams}")
-    overrides = data.get("overrides") or {}
-    _require(isinstance(overrides, dict), where, f"variant {label!r}: 'overrides' must map keys to values")
-    return Variant(label, data["algo"], hyperparams, {str(k): str(v) for k, v in overrides.items()})
+    _require(isinstance(data.get("overrides") or {}, dict), where, f"variant {label!r}: 'overrides' maps keys to values")
+    overrides = {str(k): str(v) for k, v in (data.get("overrides") or {}).items()}
+    spaced = [key for key, value in overrides.items() if any(c.isspace() for c in key + value)]
+    _require(not spaced, where, f"variant {label!r}: override {spaced[:1]} has a space (write e.g. dict(a=[64,64]))")
+    return Variant(label, data["algo"], hyperparams, overrides)
 
 
 def load_study(name: str, folder: Path = STUDIES) -> Study:
@@ -137,38 +132,60 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
     for key in ("title", "variants", "envs", "seeds", "evaluation"):
         _require(key in data, where, f"{key!r} is required")
     _require(isinstance(data["variants"], dict) and data["variants"], where, "'variants' maps run labels to variants")
+    bad_labels = [str(label) for label in data["variants"] if not str(label).replace("_", "").replace("-", "").isalnum()]
+    _require(not bad_labels, where, f"variant label {bad_labels[:1]}: letters, digits, '_' and '-' only")
     variants = tuple(_variant(str(label), spec, where) for label, spec in data["variants"].items())
-    _require(isinstance(data["envs"], list) and data["envs"], where, "'envs' is a list of env ids")
-    seeds = data["seeds"]
-    _require(isinstance(seeds, list) and all(isinstance(s, int) for s in seeds), where, "'seeds' is a list of integers")
+    envs, seeds = data["envs"], data["seeds"]
+    _require(_distinct(envs, str), where, "'envs' is a list of distinct env ids")
+    _require(_distinct(seeds, int), where, "'seeds' is a list of distinct integers")
     budget = data.get("budget")
+    steps = list(budget.values()) if isinstance(budget, dict) else [budget]
+    in_envs = not isinstance(budget, dict) or set(budget) <= set(envs)
     _require(
-        budget is None or isinstance(budget, int) or (isinstance(budget, dict) and set(budget) <= set(data["envs"])),
+        budget is None or (in_envs and all(_is_int(n) and n > 0 for n in steps)),
         where,
-        "'budget' is an integer or a mapping from the study's envs to integers",
+        "'budget' is a positive integer, or a mapping from some of the study's envs to positive integers "
+        "(the others keep their hyperparameter file's n_timesteps)",
     )
     evaluation = data["evaluation"]
-    _require(
-        isinstance(evaluation, dict) and {"freq", "episodes"} <= set(evaluation), where, "'evaluation' needs freq and episodes"
-    )
+    good_evaluation = isinstance(evaluation, dict) and all(_is_int(evaluation.get(key)) for key in ("freq", "episodes"))
+    _require(good_evaluation, where, "'evaluation' needs integers freq and episodes")
     reference = data.get("reference")
     labels = [v.label for v in variants]
     _require(reference is None or reference in labels, where, f"'reference' {reference!r} is not a variant ({labels})")
+    thresholds = data.get("thresholds") or {}
+    good_thresholds = isinstance(thresholds, dict) and all(
+        env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in thresholds.items()
+    )
+    _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
     report = data.get("report", "comparison")
-    _require(report == "comparison" or (isinstance(report, dict) and "script" in report), where, "bad 'report'")
+    good_report = report == "comparison" or (
+        isinstance(report, dict) and isinstance(report.get("script"), str) and isinstance(report.get("args", []), list)
+    )
+    _require(good_report, where, "'report' is 'comparison' or {script: NAME.py, args: [...]}")
     return Study(
         name=name,
         title=str(data["title"]),
         variants=variants,
-        envs=tuple(data["envs"]),
+        envs=tuple(envs),
         seeds=tuple(seeds),
         budget=budget,
         eval_freq=int(evaluation["freq"]),
         eval_episodes=int(evaluation["episodes"]),
         reference=reference,
-        thresholds={str(env): float(value) for env, value in (data.get("thresholds") or {}).items()},
+        thresholds={str(env): float(value) for env, value in thresholds.items()},
         report=report,
     )
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _distinct(values: Any, kind: type) -> bool:
+    """A non-empty list of distinct values of type ``kind`` (``bool`` is not an ``int`` here)."""
+    ok = isinstance(values, list) and values and all(isinstance(v, kind) and not isinstance(v, bool) for v in values)
+    return bool(ok) and len(set(values)) == len(values)
 
 
 def study_names(folder: Path = STUDIES) -> list[str]:

@@ -539,8 +539,16 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
         ({"reference": "ppo"}, "'reference' 'ppo' is not a variant"),
         ({"variants": {"ppg": {"algo": "ppg", "hyperparams": "no/such.yml"}}}, "no file no/such.yml"),
         ({"variants": {"x": {"algorithm": "ppg"}}}, "unknown key(s) ['algorithm']"),
-        ({"seeds": ["0"]}, "'seeds' is a list of integers"),
-        ({"budget": {"Hopper-v5": 10}}, "'budget' is an integer or a mapping from the study's envs"),
+        ({"seeds": ["0"]}, "'seeds' is a list of distinct integers"),
+        ({"budget": {"Hopper-v5": 10}}, "'budget' is a positive integer, or a mapping from some of the study's envs"),
+        ({"budget": True}, "'budget' is a positive integer"),
+        ({"budget": {"CartPole-v1": "lots"}}, "'budget' is a positive integer"),
+        ({"evaluation": {"freq": "10k", "episodes": 2}}, "'evaluation' needs integers freq and episodes"),
+        ({"thresholds": {"Hopper-v5": 100}}, "'thresholds' maps some of the study's envs to numbers"),
+        ({"seeds": [0, 0]}, "'seeds' is a list of distinct integers"),
+        ({"variants": {"a b": {"algo": "ppg"}}}, "variant label ['a b']: letters, digits"),
+        ({"variants": {"x": {"algo": "ppg", "overrides": {"policy_kwargs": "dict(a=[64, 64])"}}}}, "has a space"),
+        ({"report": {"script": "kfold_tables.py", "args": "--name"}}, "'report' is 'comparison' or"),
     ]
     for change, message in bad:
         (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, **change}))
@@ -549,6 +557,17 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
     (tmp_path / "s.yml").write_text(yaml.safe_dump(good))
     loaded = study.load_study("s", tmp_path)
     assert loaded.runner_args()[:6] == ["--name", "s", "--algos", "ppg", "--envs", "CartPole-v1"]
+    assert loaded.report_args() == ("report.py", ["--name", "s", "--reference", "ppg"])  # default: the first variant
+    # a variant under its own label without a file: the runner lets `train` pick the file, as for a plain algo
+    (tmp_path / "s.yml").write_text(
+        yaml.safe_dump({**good, "variants": {"long": {"algo": "ppo", "overrides": {"n_epochs": 20}}}})
+    )
+    args = study.load_study("s", tmp_path).runner_args()
+    assert args[args.index("--variant") + 1] == "long=ppo" and args[args.index("--params") + 1] == "long=n_epochs:20"
+    run = benchmark_module("run")
+    parsed, _ = run.parse_args(args)
+    assert parsed.variant == {"long": ("ppo", None)}
+    assert "--conf-file" not in run.train_command(run.RunSpec("long", "CartPole-v1", 0), Path("RUN"), parsed, [])
     with pytest.raises(study.StudyError, match=r"no study 'nope' \(known: s\)"):
         study.load_study("nope", tmp_path)
 
@@ -569,13 +588,19 @@ def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
     assert dry.returncode == 0, dry.stderr
     assert dry.stdout.count("sb3_pgx train --algo") == 6, dry.stdout
     unknown = subprocess.run(
-        [sys.executable, "-m", "benchmarks", "run", "nope"], cwd=BENCHMARKS.parent, capture_output=True, text=True
+        [sys.executable, "-m", "benchmarks", "run", "nope"],
+        cwd=BENCHMARKS.parent,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
     )
     assert unknown.returncode == 2 and unknown.stderr.startswith("python -m benchmarks: error: no study 'nope'")
 
 
 def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_path: Path, monkeypatch) -> None:
     import importlib.util
+
+    monkeypatch.setattr(sys, "path", list(sys.path))  # the module puts benchmarks/ first on the path: undone after
 
     spec = importlib.util.spec_from_file_location("benchmarks_command_line", BENCHMARKS / "__main__.py")
     assert spec is not None and spec.loader is not None
@@ -589,3 +614,18 @@ def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_
     (tmp_path / "npg_hopper.md").write_text(committed.replace(final_row, final_row.replace("| 3 |", "| 4 |", 1)))
     assert command_line.check_report("npg_hopper").startswith("differs from its rebuild in 2 line(s)")
     assert command_line.check_report("kl_penalty").startswith("no committed report")  # (none in tmp_path)
+
+
+def test_recorded_paths_become_relative_to_whichever_checkout_recorded_them() -> None:
+    grid = benchmark_module("grid")
+    assert grid.portable_path(str(grid.REPO / "hyperparams" / "ppg.yml")) == "hyperparams/ppg.yml"
+    assert grid.portable_path("/elsewhere/wt_a/benchmarks/conf/trpo.yml") == "benchmarks/conf/trpo.yml"
+    assert grid.portable_path("/usr/bin/python3") == "/usr/bin/python3"
+    assert grid.portable_path("relative/path") == "relative/path"
+    command = "/opt/venv/bin/python benchmarks/run.py --conf trpo=/w/x/benchmarks/conf/trpo.yml"
+    command += " --variant k=npg:/w/x/hyperparams/npg.yml"
+    assert grid.repo_relative_command(command) == (
+        "python benchmarks/run.py --conf trpo=benchmarks/conf/trpo.yml --variant k=npg:hyperparams/npg.yml"
+    )
+    quoted = "python -m sb3_pgx train --hyperparams 'fold_aggregation:'\"'\"'gradient'\"'\"''"
+    assert grid.repo_relative_command(quoted) == quoted  # shlex round trip
