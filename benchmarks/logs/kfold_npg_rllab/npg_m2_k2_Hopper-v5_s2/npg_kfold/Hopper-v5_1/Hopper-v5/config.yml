@@ -1,0 +1,46 @@
+!!python/object/apply:collections.OrderedDict
+- - - baseline_batch_size
+    - 100
+  - - baseline_learning_rate
+    - 0.001
+  - - baseline_net_arch
+    - - 32
+      - 32
+  - - batch_size
+    - 100
+  - - cg_damping
+    - 1.0e-05
+  - - cg_max_steps
+    - 10
+  - - fold_aggregation
+    - gradient
+  - - gae_lambda
+    - 1.0
+  - - gamma
+    - 0.99
+  - - learning_rate
+    - 0.001
+  - - n_baseline_epochs
+    - 10
+  - - n_critic_updates
+    - 10
+  - - n_envs
+    - 8
+  - - n_folds
+    - 2
+  - - n_steps
+    - 625
+  - - n_timesteps
+    - 1000000.0
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+  - - policy_kwargs
+    - dict(net_arch=dict(pi=[100, 50], vf=[32, 32]), activation_fn=nn.Tanh)
+  - - reject_bad_steps
+    - true
+  - - step_mode
+    - kl
+  - - target_kl
+    - 0.01

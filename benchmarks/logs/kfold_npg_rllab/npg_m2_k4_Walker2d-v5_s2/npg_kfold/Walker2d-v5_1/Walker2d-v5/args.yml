@@ -1,0 +1,90 @@
+!!python/object/apply:collections.OrderedDict
+- - - algo
+    - npg_kfold
+  - - conf_file
+    - /work/wt_k/benchmarks/conf/kfold/npg_seed.yml
+  - - device
+    - auto
+  - - env
+    - Walker2d-v5
+  - - env_kwargs
+    - null
+  - - eval_env_kwargs
+    - null
+  - - eval_episodes
+    - 5
+  - - eval_freq
+    - 50000
+  - - gym_packages
+    - []
+  - - hyperparams
+    - cg_damping: 1.0e-05
+      fold_aggregation: gradient
+      n_folds: 4
+      reject_bad_steps: true
+  - - log_folder
+    - /work/wt_k/benchmarks/logs/kfold_npg_rllab/npg_m2_k4_Walker2d-v5_s2
+  - - log_interval
+    - -1
+  - - max_total_trials
+    - null
+  - - n_eval_envs
+    - 1
+  - - n_evaluations
+    - null
+  - - n_jobs
+    - 1
+  - - n_startup_trials
+    - 10
+  - - n_timesteps
+    - 1000000
+  - - n_trials
+    - 500
+  - - no_optim_plots
+    - false
+  - - num_threads
+    - 1
+  - - optimization_log_path
+    - null
+  - - optimize_hyperparameters
+    - false
+  - - progress
+    - false
+  - - pruner
+    - median
+  - - sampler
+    - tpe
+  - - save_freq
+    - -1
+  - - save_replay_buffer
+    - false
+  - - seed
+    - 2
+  - - storage
+    - null
+  - - study_name
+    - null
+  - - tensorboard_log
+    - ''
+  - - track
+    - false
+  - - trained_agent
+    - ''
+  - - trial_id
+    - null
+  - - truncate_last_trajectory
+    - true
+  - - uuid
+    - false
+  - - vec_env
+    - dummy
+  - - verbose
+    - 1
+  - - wandb_entity
+    - null
+  - - wandb_group
+    - null
+  - - wandb_project_name
+    - sb3
+  - - wandb_tags
+    - []
