@@ -173,20 +173,18 @@ def print_help_notes(prog: str, command: str) -> None:
 
 
 def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
-    """Take ``--log-formats F [F ...]`` (ours; rl-zoo3 does not know it) out of ``argv``: (the rest, the formats)."""
-    args, formats = list(argv), []
-    while "--log-formats" in args:
-        start = args.index("--log-formats")
-        end = start + 1
-        while end < len(args) and not args[end].startswith("-"):
-            end += 1
-        values = args[start + 1 : end]
-        if not values:
+    """Take ``--log-formats F [F ...]`` (ours; rl-zoo3 does not know it) out of ``argv``: (the rest, the formats of
+    its last occurrence, as argparse would keep)."""
+    spans = _option_spans(argv, "--log-formats")
+    formats: list[str] = []
+    for start, end in spans:
+        formats = list(argv[start + 1 : end])
+        if not formats:
             raise CommandLineError(f"--log-formats needs at least one of {', '.join(LOG_FORMATS)}")
-        if unknown := [value for value in values if value not in LOG_FORMATS]:
+        if unknown := [value for value in formats if value not in LOG_FORMATS]:
             raise CommandLineError(f"--log-formats: unknown format {unknown[0]!r} (choose from {', '.join(LOG_FORMATS)})")
-        formats, args = values, args[:start] + args[end:]
-    return args, formats
+    taken = {i for start, end in spans for i in range(start, end)}
+    return [arg for i, arg in enumerate(argv) if i not in taken], formats
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
@@ -289,16 +287,21 @@ def require_zoo() -> None:
         sys.exit(2)
 
 
+def _option_spans(argv: Sequence[str], name: str) -> list[tuple[int, int]]:
+    """Where an ``nargs="+"`` flag occurs in ``argv``: (index of ``name``, index after its values) for each time."""
+    spans = []
+    for start, arg in enumerate(argv):
+        if arg == name:
+            end = start + 1
+            while end < len(argv) and not argv[end].startswith("-"):
+                end += 1
+            spans.append((start, end))
+    return spans
+
+
 def _option_values(argv: Sequence[str], name: str) -> list[str]:
     """The values of an ``nargs="+"`` flag in ``argv``: the arguments after ``name`` up to the next flag."""
-    values: list[str] = []
-    for i, arg in enumerate(argv):
-        if arg == name:
-            for value in argv[i + 1 :]:
-                if value.startswith("-"):
-                    break
-                values.append(value)
-    return values
+    return [value for start, end in _option_spans(argv, name) for value in argv[start + 1 : end]]
 
 
 def check_train_arguments(argv: Sequence[str]) -> None:
@@ -444,13 +447,12 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
         ) -> dict[str, Any]:
             result = super()._preprocess_action_noise(hyperparams, saved_hyperparams, env)
             # the zoo tells the Optuna samplers the action dimension of a Box space only (for DDPG's noise; it keeps
-            # that); NPG's KL range grows with the number of KL terms, which the other spaces have too
+            # that); NPG's KL range grows with the number of KL terms, the action dimension of the other spaces too
             from gymnasium import spaces
-
-            from sb3_pgx.samplers import kl_terms
+            from stable_baselines3.common.preprocessing import get_action_dim
 
             if not isinstance(env.action_space, spaces.Box):
-                self.n_actions = kl_terms(env.action_space)
+                self.n_actions = get_action_dim(env.action_space)
             return result
 
         def create_log_folder(self) -> None:
@@ -641,8 +643,8 @@ def train(argv: Sequence[str], prog: str) -> None:
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
-    run = TrainingRun(optimizing=any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv))
-    run.log_formats = log_formats
+    optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
+    run = TrainingRun(optimizing=optimizing, log_formats=log_formats)
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]

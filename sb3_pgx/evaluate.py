@@ -277,7 +277,7 @@ def evaluate(
 
 
 def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
-    from sb3_pgx.cli import ArgumentParser, default_num_threads, plural, positive_int, program_name
+    from sb3_pgx.cli import DEFAULT_NUM_THREADS, ArgumentParser, default_num_threads, plural, positive_int, program_name
 
     prog = prog or f"{program_name()} evaluate"
     parser = ArgumentParser(
@@ -306,8 +306,8 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
         "--num-threads",
         type=int,
         default=default_num_threads(),
-        help="torch threads (default: 1, or torch's own choice when OMP_NUM_THREADS or MKL_NUM_THREADS is set; "
-        "-1: torch's own choice)",
+        help=f"torch threads (default: {DEFAULT_NUM_THREADS}, or torch's own choice when OMP_NUM_THREADS or "
+        "MKL_NUM_THREADS is set; -1: torch's own choice)",
     )
     args = parser.parse_args(argv)
     if args.num_threads > 0:

@@ -6,10 +6,10 @@ algorithm here has a function that draws the raw trial parameters and a converte
 keywords the class accepts (batch sizes are clamped so that every sampled configuration is valid).
 
 Every suggest function takes the trial and ``n_actions``: what rl-zoo3 passes is the action dimension of a Box space
-and 0 otherwise; our command line passes :func:`kl_terms` for the other spaces (1 for Discrete, the sub-actions of a
-MultiDiscrete or MultiBinary space), and 0 is read as 1. KL keywords get the range of their own meaning: sb3-contrib
-TRPO's ``target_kl`` bounds the KL *averaged* over action dimensions, NPG's the KL *summed* over them, so NPG's
-range is TRPO's times that count.
+and 0 otherwise; our command line passes SB3's ``get_action_dim`` for the other spaces (1 for Discrete, the
+sub-actions of a MultiDiscrete or MultiBinary space), and 0 is read as 1. KL keywords get the range of their own
+meaning: sb3-contrib TRPO's ``target_kl`` bounds the KL *averaged* over action dimensions, NPG's the KL *summed*
+over them, so NPG's range is TRPO's times that count.
 """
 
 from __future__ import annotations
@@ -17,26 +17,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
 import optuna
-from gymnasium import spaces
 from rl_zoo3.hyperparams_opt import convert_onpolicy_params
 
 Params = dict[str, Any]
 #: draws a trial's raw parameters; the second argument is rl-zoo3's ``n_actions``
 Suggest = Callable[[optuna.Trial, int], None]
-
-
-def kl_terms(action_space: spaces.Space) -> int:
-    """How many independent action distributions the policy's KL sums over: the dimension of a Box, the sub-actions
-    of a MultiDiscrete or MultiBinary space, 1 for Discrete."""
-    if isinstance(action_space, spaces.Box):
-        return int(np.prod(action_space.shape))
-    if isinstance(action_space, spaces.MultiDiscrete):
-        return int(np.asarray(action_space.nvec).size)
-    if isinstance(action_space, spaces.MultiBinary):
-        return int(np.prod(action_space.shape))
-    return 1
 
 
 # ---------------------------------------------------------------------- shared parts

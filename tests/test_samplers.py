@@ -73,14 +73,14 @@ def test_ppo_kl_trials_stored_with_the_old_parameter_name_still_convert():
 
 
 def test_kl_terms_count_the_independent_action_distributions():
+    """The count the command line gives the samplers (SB3's get_action_dim) is the number of terms NPG's KL sums."""
     from gymnasium import spaces
+    from stable_baselines3.common.preprocessing import get_action_dim
 
-    from sb3_pgx.samplers import kl_terms
-
-    assert kl_terms(spaces.Discrete(5)) == 1
-    assert kl_terms(spaces.Box(-1, 1, shape=(6,))) == 6
-    assert kl_terms(spaces.MultiDiscrete([3, 2, 4])) == 3
-    assert kl_terms(spaces.MultiBinary(5)) == 5
+    assert get_action_dim(spaces.Discrete(5)) == 1
+    assert get_action_dim(spaces.Box(-1, 1, shape=(6,))) == 6
+    assert get_action_dim(spaces.MultiDiscrete([3, 2, 4])) == 3
+    assert get_action_dim(spaces.MultiBinary(5)) == 5
 
 
 @pytest.mark.parametrize(("action", "expected"), [("multidiscrete", 2), ("multibinary", 3), ("box", 2), ("discrete", 1)])
