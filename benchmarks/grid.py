@@ -145,14 +145,6 @@ def in_this_checkout(path: str, record: dict[str, Any], folder: Path) -> Path:
     return Path(path)
 
 
-def relative_to_repo(path: Path | str) -> str:
-    """``path`` relative to the repository when it lies inside it: reports name no machine-specific paths."""
-    try:
-        return str(Path(path).resolve().relative_to(REPO))
-    except ValueError:
-        return str(path)
-
-
 #: top-level folders of the repository that recorded paths point into
 REPO_FOLDERS = ("benchmarks", "hyperparams", "examples", "sb3_pgx")
 
@@ -170,34 +162,52 @@ def portable_path(arg: str) -> str:
     return str(Path(*path.parts[anchor:])) if anchor is not None else arg
 
 
+def relative_to_repo(path: Path | str) -> str:
+    """``path`` (relative ones against the working directory) as reports name it: see :func:`portable_path`."""
+    return portable_path(str(Path(path).resolve()))
+
+
 #: an absolute path inside a command-line argument: the whole argument, or after ``KEY=`` or ``ALGO:``
 _EMBEDDED_PATH = re.compile(r"(^|[=:])(/[^=:]+)$")
 
 
-def repo_relative_command(command: str) -> str:
+def portable_args(argv: list[str]) -> list[str]:
     """A recorded command as run from the repository's root, whichever checkout recorded it: paths into the checkout
-    (also in ``ALGO=PATH`` and ``LABEL=ALGO:PATH`` arguments) made relative to it, and the interpreter's path shown
-    as ``python``."""
-    program, *rest = shlex.split(command)
+    (also in ``ALGO=PATH`` and ``LABEL=ALGO:PATH`` arguments) made relative to it, and the interpreter shown as
+    ``python``."""
+    program, *rest = argv
     if Path(program).is_absolute() and Path(program).name.startswith("python"):
         program = "python"
-    return shlex.join([program, *(_EMBEDDED_PATH.sub(lambda m: m[1] + portable_path(m[2]), arg) for arg in rest)])
+    return [program, *(_EMBEDDED_PATH.sub(lambda m: m[1] + portable_path(m[2]), arg) for arg in rest)]
 
 
-def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
-    """``(timesteps, mean return per evaluation)`` from ``evaluations.npz`` (empty arrays when absent)."""
-    empty = (np.zeros(0, dtype=np.int64), np.zeros(0))
+def repo_relative_command(command: str) -> str:
+    """:func:`portable_args` of a command recorded as one shell string."""
+    return shlex.join(portable_args(shlex.split(command)))
+
+
+def load_evaluation_data(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(timesteps, returns, lengths)`` of every evaluation in ``evaluations.npz``, one row per evaluation and one
+    column per episode (empty arrays when the file is absent or unreadable; lengths empty if not saved)."""
+    empty = (np.zeros(0, dtype=np.int64), np.zeros((0, 0)), np.zeros((0, 0)))
     if exp_dir is None:
         return empty
     try:
         with np.load(exp_dir / "evaluations.npz") as data:
             timesteps = np.asarray(data["timesteps"], dtype=np.int64)
             results = np.asarray(data["results"], dtype=float)
+            lengths = np.asarray(data["ep_lengths"]) if "ep_lengths" in data else np.zeros((len(timesteps), 0))
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return empty
     if results.ndim != 2 or len(results) != len(timesteps):
         return empty
-    return timesteps, results.mean(axis=1)
+    return timesteps, results, lengths
+
+
+def load_evaluations(exp_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(timesteps, mean return per evaluation)`` from ``evaluations.npz`` (empty arrays when absent)."""
+    timesteps, results, _ = load_evaluation_data(exp_dir)
+    return timesteps, results.mean(axis=1) if len(results) else np.zeros(0)
 
 
 class _ZooConfigLoader(yaml.SafeLoader):

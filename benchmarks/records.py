@@ -69,11 +69,9 @@ def compact(value: Any) -> Any:
 
 
 def portable_command(argv: list[str], run_folder: Path) -> list[str]:
-    """The run's command as anyone would type it: the interpreter as ``python``, the run folder as ``RUN``, and paths
-    into the checkout it ran from relative to that checkout (``grid.portable_path``)."""
+    """The run's command as anyone would type it: the run folder as ``RUN``, then ``grid.portable_args``."""
     recorded = argv[argv.index("-f") + 1] if "-f" in argv[:-1] else str(run_folder)
-    program = ["python"] if argv and Path(argv[0]).name.startswith("python") else argv[:1]
-    return program + ["RUN" if arg == recorded else grid.portable_path(arg) for arg in argv[1:]]
+    return grid.portable_args(["RUN" if arg == recorded else arg for arg in argv])
 
 
 def read_progress(exp_dir: Path | None) -> dict[str, list[float | None]]:
@@ -89,11 +87,8 @@ def read_progress(exp_dir: Path | None) -> dict[str, list[float | None]]:
 
 def read_evaluations(exp_dir: Path | None) -> dict[str, list]:
     """Every evaluation: total timesteps, each episode's return and length (``evaluations.npz``)."""
-    if exp_dir is None or not (exp_dir / "evaluations.npz").is_file():
-        return {"timesteps": [], "returns": [], "lengths": []}
-    with np.load(exp_dir / "evaluations.npz") as data:
-        lengths = data["ep_lengths"] if "ep_lengths" in data else np.zeros((len(data["timesteps"]), 0))
-        return {"timesteps": data["timesteps"].tolist(), "returns": data["results"].tolist(), "lengths": lengths.tolist()}
+    timesteps, returns, lengths = grid.load_evaluation_data(exp_dir)
+    return {"timesteps": timesteps.tolist(), "returns": returns.tolist(), "lengths": lengths.tolist()}
 
 
 def build_record(run_folder: Path, study: str) -> dict[str, Any]:
