@@ -25,17 +25,15 @@ BENCHMARKS = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCHMARKS))  # the scripts import one another (grid, run, report) as top-level modules
 
 import grid  # noqa: E402
-from study import StudyError, load_study, study_names  # noqa: E402
+from study import Study, StudyError, load_study, study_names  # noqa: E402
 
 LOGS = BENCHMARKS / "logs"
 RESULTS = BENCHMARKS / "results"
 
 
-def done_runs(name: str, logs: Path = LOGS) -> int:
+def done_runs(study: Study, logs: Path = LOGS) -> int:
     """How many of the study's own runs have finished (a ``done.json`` in their run folder)."""
-    study = load_study(name)
-    specs = [grid.RunSpec(v.label, env, seed) for v in study.variants for env in study.envs for seed in study.seeds]
-    return sum((grid.run_dir(logs, name, spec) / grid.DONE_FILE).is_file() for spec in specs)
+    return sum((grid.run_dir(logs, study.name, spec) / grid.DONE_FILE).is_file() for spec in study.run_specs())
 
 
 def list_studies() -> int:
@@ -43,7 +41,7 @@ def list_studies() -> int:
     for name in study_names():
         study = load_study(name)
         report = "yes" if (RESULTS / f"{name}.md").is_file() else "no"
-        rows.append((name, f"{done_runs(name)}/{study.n_runs}", report, study.title))
+        rows.append((name, f"{done_runs(study)}/{study.n_runs}", report, study.title))
     width = max((len(row[0]) for row in rows), default=5)
     print(f"{'study':<{width}}  runs done  report  title")
     for name, runs, report, title in rows:
@@ -74,9 +72,10 @@ def check_report(name: str) -> str:
     committed = RESULTS / f"{name}.md"
     if not committed.is_file():
         return "no committed report"
-    if load_study(name).report != "comparison":
+    study = load_study(name)
+    if study.report != "comparison":
         return "cannot check: a script report (it writes its own files)"
-    if not done_runs(name):
+    if not done_runs(study):
         return f"cannot rebuild: no finished runs committed in benchmarks/logs/{name}"
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:
         if report_study(name, Path(tmp)) != 0:

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from grid import RunSpec
 
 REPO = Path(__file__).resolve().parent.parent
 STUDIES = Path(__file__).resolve().parent / "studies"
@@ -63,9 +64,13 @@ class Study:
     thresholds: dict[str, float]
     report: str | dict[str, Any]
 
+    def run_specs(self) -> list[RunSpec]:
+        """Every run of the study (variant label, env, seed)."""
+        return [RunSpec(v.label, env, seed) for v in self.variants for env in self.envs for seed in self.seeds]
+
     @property
     def n_runs(self) -> int:
-        return len(self.variants) * len(self.envs) * len(self.seeds)
+        return len(self.run_specs())
 
     def runner_args(self, jobs: int = 2, threads: int = 1) -> list[str]:
         """The ``benchmarks/run.py`` arguments that run this study (resuming what is done)."""
