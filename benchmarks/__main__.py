@@ -6,7 +6,10 @@
     python -m benchmarks report ppg_lunarlander    # benchmarks/results/ppg_lunarlander.md and its plots
     python -m benchmarks report --all --check      # exit 0 only if every study's report equals its rebuild
 
-Run it from the repository's root. A report whose runs were not committed cannot be rebuilt, so it fails the check.
+Run it from the repository's root. ``run`` trains into ``benchmarks/logs/<study>/`` (not committed: models, monitor
+files, logs); ``report`` first writes the run record of every finished run there into ``benchmarks/records/<study>/``
+(committed), then builds the report from the records alone, so ``--check`` rebuilds it on any clean checkout. A
+report without committed records cannot be rebuilt, so it fails the check.
 
 ``run`` and ``report`` call ``benchmarks/run.py`` and the study's report script with the arguments the study file
 implies, so a study runs exactly as its runner command would.
@@ -25,74 +28,126 @@ BENCHMARKS = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCHMARKS))  # the scripts import one another (grid, run, report) as top-level modules
 
 import grid  # noqa: E402
+import records  # noqa: E402
 from study import Study, StudyError, load_study, study_names  # noqa: E402
 
 LOGS = BENCHMARKS / "logs"
 RESULTS = BENCHMARKS / "results"
+RECORDS = records.RECORDS
+ARCHIVE = RESULTS / "archive"  # reports whose runs' raw logs were lost: kept for the record, not rebuildable
 
 
 def done_runs(study: Study, logs: Path = LOGS) -> int:
-    """How many of the study's own runs have finished (a ``done.json`` in their run folder)."""
+    """How many of the study's own runs have finished here (a ``done.json`` in their run folder)."""
     return sum((grid.run_dir(logs, study.name, spec) / grid.DONE_FILE).is_file() for spec in study.run_specs())
+
+
+def recorded_runs(study: Study) -> int:
+    """How many of the study's own runs have a run record (committed or just collected)."""
+    return sum(records.record_path(RECORDS, study.name, spec.run_id).is_file() for spec in study.run_specs())
 
 
 def list_studies() -> int:
     rows = []
     for name in study_names():
         study = load_study(name)
-        report = "yes" if (RESULTS / f"{name}.md").is_file() else "no"
-        rows.append((name, f"{done_runs(study)}/{study.n_runs}", report, study.title))
+        report = f"in {study.reported_in}" if study.reported_in else ", ".join(report_files(study))
+        rows.append((name, f"{recorded_runs(study)}/{study.n_runs}", report, study.title))
     width = max((len(row[0]) for row in rows), default=5)
-    print(f"{'study':<{width}}  runs done  report  title")
+    report_width = max((len(row[2]) for row in rows), default=6)
+    print(f"{'study':<{width}}  recorded  {'report':<{report_width}}  title")
     for name, runs, report, title in rows:
-        print(f"{name:<{width}}  {runs:>9}  {report:>6}  {title}")
+        print(f"{name:<{width}}  {runs:>8}  {report:<{report_width}}  {title}")
     return 0
+
+
+def report_files(study: Study) -> list[str]:
+    """The report scripts of a study."""
+    return [script for script, _ in study.report_args()]
 
 
 def run_study(name: str, jobs: int, threads: int, flags: list[str]) -> int:
     import run
 
-    args = load_study(name).runner_args(jobs=jobs, threads=threads) + flags
+    status = 0
     program, sys.argv[0] = sys.argv[0], "benchmarks/run.py"  # grid.json records a command that runs the grid again
     try:
-        return run.main(args)
+        for args in load_study(name).runner_invocations(jobs=jobs, threads=threads):
+            status = max(status, run.main(args + flags))
     finally:
         sys.argv[0] = program
+    return status
 
 
-def report_study(name: str, out: Path = RESULTS) -> int:
-    """Build a study's report (markdown and plots) into ``out``."""
-    script, args = load_study(name).report_args()
-    module = importlib.import_module(Path(script).stem)
-    return int(module.main([*args, "--out", str(out)]) or 0)
+def included_studies(name: str) -> list[str]:
+    """The study and the studies reported in its report."""
+    return [name, *(other for other in study_names() if load_study(other).reported_in == name)]
+
+
+def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
+    """Build a study's reports (markdown and plots) into ``out`` from the run records, after recording the finished
+    runs of ``benchmarks/logs/<study>/`` (and of the studies reported with it) when ``collect``."""
+    study = load_study(name)
+    if study.reported_in:
+        print(f"{name}: its runs are reported in study {study.reported_in}")
+        return report_study(study.reported_in, out, collect)
+    for included in included_studies(name) if collect else []:
+        if (LOGS / included).is_dir():
+            records.collect(included, LOGS, RECORDS)
+    status = 0
+    for script, args in study.report_args():
+        module = importlib.import_module(Path(script).stem)
+        status = max(status, int(module.main([*args, "--records", str(RECORDS), "--out", str(out)]) or 0))
+    return status
 
 
 def check_report(name: str) -> str:
-    """'' if the committed report of study ``name`` equals its rebuild from the committed runs, else why not."""
-    committed = RESULTS / f"{name}.md"
-    if not committed.is_file():
-        return "no committed report"
+    """'' if the committed reports of study ``name`` equal their rebuild from the committed records, else why not."""
     study = load_study(name)
-    if study.report != "comparison":
-        return "cannot check: a script report (it writes its own files)"
-    if not done_runs(study):
-        return f"cannot rebuild: no finished runs committed in benchmarks/logs/{name}"
+    if not recorded_runs(study):
+        return f"cannot rebuild: no run records committed in benchmarks/records/{name}"
+    for included in included_studies(name):
+        other = load_study(included)
+        problems = [problem for record in records.load(RECORDS, included)[0] for problem in other.record_problems(record)]
+        if problems:
+            return f"{len(problems)} record(s) of study {included} are not its runs, first: {problems[0]}"
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:
-        if report_study(name, Path(tmp)) != 0:
+        if report_study(name, Path(tmp), collect=False) != 0:
             return "the report script failed"
-        rebuilt = (Path(tmp) / f"{name}.md").read_text().splitlines()
-    diff = list(difflib.unified_diff(committed.read_text().splitlines(), rebuilt, lineterm="", n=0))[2:]  # no headers
-    changed = [line for line in diff if not line.startswith("@@")]
-    return f"differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}" if changed else ""
+        rebuilt = sorted(Path(tmp).glob("*.md"))
+        if not rebuilt:
+            return "the report scripts wrote no markdown"
+        for path in rebuilt:
+            committed = RESULTS / path.name
+            if not committed.is_file():
+                return f"no committed report {path.name}"
+            lines = path.read_text().splitlines()
+            diff = list(difflib.unified_diff(committed.read_text().splitlines(), lines, lineterm="", n=0))[2:]
+            changed = [line for line in diff if not line.startswith("@@")]
+            if changed:
+                return f"{path.name} differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}"
+    return ""
+
+
+def is_archived(name: str) -> bool:
+    """A study without run records whose report was moved to the archive because its runs' logs were lost."""
+    return (ARCHIVE / f"{name}.md").is_file() and not recorded_runs(load_study(name))
 
 
 def check_reports(names: list[str]) -> int:
-    failures = 0
+    failures = checked = 0
     for name in names:
+        if load_study(name).reported_in:
+            print(f"{name}: reported in {load_study(name).reported_in}")
+            continue
+        if is_archived(name):
+            print(f"{name}: not rebuildable, its raw logs were lost (report in benchmarks/results/archive/{name}.md)")
+            continue
         problem = check_report(name)
+        checked += 1
         failures += bool(problem)
         print(f"{name}: {problem or 'equals its rebuild'}")
-    print(f"{len(names) - failures} of {len(names)} report(s) equal their rebuild")
+    print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
     return 1 if failures else 0
 
 

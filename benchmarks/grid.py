@@ -10,8 +10,8 @@ A grid ``NAME`` lives in ``<logs>/<NAME>/``::
         failed.json                 written when the run failed or was interrupted (run.py restarts these)
         <algo>/<env>_1/             rl-zoo3's experiment folder: evaluations.npz, *.monitor.csv, model, config
 
-The small files of a run (the JSON records, the compressed log, ``evaluations.npz`` and the zoo's YAML files) are
-committed to git (see .gitignore), so that tables can be rebuilt and grids resumed on another machine.
+The logs are not committed: ``benchmarks/records.py`` turns each finished run into one run record (committed under
+``benchmarks/records/<NAME>/``), from which reports are built and on which a fresh checkout resumes a grid.
 """
 
 from __future__ import annotations
@@ -129,22 +129,6 @@ def experiment_dir(folder: Path, algo: str) -> Path | None:
     return max(candidates, key=lambda path: path.stat().st_mtime) if candidates else None
 
 
-def in_this_checkout(path: str, record: dict[str, Any], folder: Path) -> Path:
-    """A path that the run in ``folder`` recorded (absolute, in the checkout where it ran), in this checkout.
-
-    The runner records its run folder as the zoo's ``-f``; that folder and ``folder`` end alike, and a recorded path
-    under the recorded folder's head maps to the same place under ``folder``'s. Other paths are returned as they are.
-    """
-    argv = record.get("argv") or []
-    recorded = Path(argv[argv.index("-f") + 1]) if "-f" in argv[:-1] else None
-    here = folder.resolve()
-    while recorded is not None and recorded.name and recorded.name == here.name:
-        recorded, here = recorded.parent, here.parent
-    if recorded is not None and Path(path).is_relative_to(recorded):
-        return here / Path(path).relative_to(recorded)
-    return Path(path)
-
-
 #: top-level folders of the repository that recorded paths point into
 REPO_FOLDERS = ("benchmarks", "hyperparams", "examples", "sb3_pgx")
 
@@ -175,6 +159,8 @@ def portable_args(argv: list[str]) -> list[str]:
     """A recorded command as run from the repository's root, whichever checkout recorded it: paths into the checkout
     (also in ``ALGO=PATH`` and ``LABEL=ALGO:PATH`` arguments) made relative to it, and the interpreter shown as
     ``python``."""
+    if not argv:
+        return []
     program, *rest = argv
     if Path(program).is_absolute() and Path(program).name.startswith("python"):
         program = "python"

@@ -1,6 +1,6 @@
-"""The K-fold benchmark's tables beside the K-fold baseline paper's, from the runs of ``benchmarks/kfold.sh``.
+"""The K-fold benchmark's tables beside the K-fold baseline paper's, from the run records of study ``kfold``.
 
-    python benchmarks/kfold_tables.py --logs benchmarks/logs --out benchmarks/results
+    python -m benchmarks report kfold          # or: python benchmarks/kfold_tables.py --out benchmarks/results
 
 For each of the K-fold paper's three tables (TRPO Method 1, TRPO Method 2, TNPG Method 2) and our KFoldPPO grid: the final
 evaluation return (deterministic policy, mean over the evaluation episodes) at the end of each run, mean ± std over
@@ -14,17 +14,16 @@ Written: ``<out>/kfold.md`` and ``<out>/kfold_<table>_<env>.png``.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from dataclasses import dataclass
-from datetime import datetime
 from pathlib import Path
 
 import grid
 import gymnasium as gym
 import numpy as np
-from kl_trace import parse_sb3_tables
-from report import AlgoSummary, RunResult, discover_runs, fmt_mean_std, load_run, summarize
+import records
+from report import AlgoSummary, RunResult, fmt_mean_std, load_runs, summarize
+from study import load_study
 
 from sb3_pgx.plotting import plot_learning_curves
 
@@ -38,7 +37,7 @@ class Table:
     algo: str  # label prefix of benchmarks/kfold.sh: trpo, npg, ppo
     method: str  # m1 (parameter averaging) or m2 (gradient averaging); K = 1 is the same run for both
     title: str
-    seed: dict[str, tuple[tuple[float, float], ...]] | None  # task -> (mean, std) for K = 1, 2, 4 (the K-fold baseline paper)
+    paper: str | None  # the key of its numbers in the study's references (the K-fold baseline paper's table)
     grid: str | None = None  # the grid holding its runs; None: the one named on the command line (kfold)
     tag: str = ""  # tells two tables of the same algorithm and method apart (file names of the curves)
     k1_grid: str | None = None  # the grid of its K = 1 runs when they are another table's (default: grid's)
@@ -53,48 +52,31 @@ class Table:
         return {k: f"{self.algo}_k1" if k == 1 else f"{self.algo}_{self.method}_k{k}" for k in KS}
 
 
-# TRPO with K = 1 (no folds) is one column of both TRPO tables in the paper, as in our grid
-TRPO_K1 = {"Walker": (911.0, 681.0), "Hopper": (727.7, 242.6), "Cheetah": (1595.1, 404.4)}
-
-TNPG_M2 = {
-    "Walker": ((299.4, 154.0), (316.6, 164.6), (336.7, 91.9)),
-    "Hopper": ((331.4, 42.6), (317.3, 29.5), (344.7, 31.9)),
-    "Cheetah": ((609.5, 215.3), (445.9, 228.8), (445.9, 181.9)),
-}
-
 TABLES = (
     Table(
         "trpo",
         "m1",
         "Method 1 (parameter averaging) with TRPO and data size of 50,000",
-        {
-            "Walker": (TRPO_K1["Walker"], (1015.7, 327.3), (938.7, 462.1)),
-            "Hopper": (TRPO_K1["Hopper"], (723.7, 190.5), (721.4, 149.5)),
-            "Cheetah": (TRPO_K1["Cheetah"], (1528.5, 406.6), (1383.8, 356.1)),
-        },
+        "trpo_m1",
     ),
     Table(
         "trpo",
         "m2",
         "Method 2 (gradient averaging) with TRPO and data size of 50,000",
-        {
-            "Walker": (TRPO_K1["Walker"], (1035.0, 491.1), (1092.8, 401.2)),
-            "Hopper": (TRPO_K1["Hopper"], (786.0, 171.1), (847.7, 274.0)),
-            "Cheetah": (TRPO_K1["Cheetah"], (1664.1, 337.1), (1676.1, 333.4)),
-        },
+        "trpo_m2",
     ),
     Table(
         "npg",
         "m2",
         "Method 2 with TNPG and data size of 5,000",
-        TNPG_M2,
+        "npg_m2",
     ),
     Table(
         "npg",
         "m2",
         "Method 2 with TNPG and data size of 5,000, rllab's step rule (a step that does not improve the surrogate or"
         " reaches KL 0.01 is undone; CG damping 1e-5)",
-        TNPG_M2,
+        "npg_m2",
         grid="kfold_npg_rllab",
         tag="rllab",
     ),
@@ -160,26 +142,22 @@ def seconds_ratio(summary: AlgoSummary | None, base: AlgoSummary | None) -> str:
     return f"{other / reference:.2f}x" if reference and other else "—"
 
 
-def logged_values(runs: list[RunResult], logs: Path, key: str) -> list[float]:
-    """Every value the SB3 logger printed for ``key`` in these runs' training logs."""
-    values = []
-    for run in runs:
-        tables = parse_sb3_tables(grid.read_log(logs / run.spec.run_id))
-        values += [t[key] for t in tables if key in t]
-    return values
+def logged_values(runs: list[RunResult], key: str) -> list[float]:
+    """Every value of SB3 logger scalar ``key`` in these runs' records."""
+    return [value for run in runs for value in run.record.get("train", {}).get(key, []) if value is not None]
 
 
-def fallback_rate(runs: list[RunResult], logs: Path) -> float | None:
+def fallback_rate(runs: list[RunResult]) -> float | None:
     """Fraction of the updates of these runs whose rollout had fewer trajectories than folds (train/fold_fallback)."""
-    values = logged_values(runs, logs, "train/fold_fallback")
+    values = logged_values(runs, "train/fold_fallback")
     return float(np.mean(values)) if values else None
 
 
-def joint_step_kl(runs: list[RunResult], logs: Path, action_dims: int) -> float | None:
+def joint_step_kl(runs: list[RunResult], action_dims: int) -> float | None:
     """Mean joint KL of the accepted TRPO steps of these runs: sb3-contrib logs the KL averaged over the action
     dimensions as well as the states (train/kl_divergence_loss), the joint KL (rllab's measure) is that times the
     number of action dimensions."""
-    values = logged_values(runs, logs, "train/kl_divergence_loss")
+    values = logged_values(runs, "train/kl_divergence_loss")
     return float(np.mean(values)) * action_dims if values else None
 
 
@@ -192,14 +170,14 @@ def action_dims(env_id: str) -> int:
         env.close()
 
 
-def step_size_note(by_env: dict[str, dict[str, AlgoSummary | None]], logs: Path) -> str:
+def step_size_note(by_env: dict[str, dict[str, AlgoSummary]]) -> str:
     """How large the TRPO K = 1 runs' steps were in the joint KL that bounds rllab's (and our TNPG's) steps."""
     measured = []
     for task, env in TASKS.items():
         summary = by_env.get(env, {}).get("trpo_k1")
         if summary is None:
             continue
-        kl = joint_step_kl(summary.runs, logs, action_dims(env))
+        kl = joint_step_kl(summary.runs, action_dims(env))
         if kl is not None:
             measured.append(f"{kl:.3f} on {task}")
     found = "; measured in the TRPO K = 1 runs, mean joint KL per step: " + ", ".join(measured) if measured else ""
@@ -234,10 +212,12 @@ def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int
     )
 
 
-def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: Path, out: Path) -> list[str]:
+def render_table(
+    table: Table, by_env: dict[str, dict[str, AlgoSummary]], paper: dict[str, list[list[float]]] | None, out: Path
+) -> list[str]:
     """The markdown of one table: ours beside the paper's, cost ratios, the verdict and the learning curves."""
     header = ["Task", *(f"K = {k} (ours)" for k in KS), *(f"K = {k} / K = 1 CPU time" for k in KS[1:])]
-    if table.seed:
+    if paper:
         header += [f"K = {k} (paper)" for k in KS]
     lines = [f"## {table.title}", "", "| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
     lower: dict[str, dict[int, float | None]] = {}
@@ -260,24 +240,21 @@ def render_table(table: Table, by_env: dict[str, dict[str, AlgoSummary]], logs: 
             *bold_best(ours, [lower[task][k] for k in KS]),
             *(seconds_ratio(summaries[k], summaries[1]) for k in KS[1:]),
         ]
-        if table.seed:
-            seed_cells = [f"{m:.1f} ± {s:.1f}" for m, s in table.seed[task]]
-            row += bold_best(seed_cells, [m - s for m, s in table.seed[task]])
+        if paper:
+            paper_cells = [f"{m:.1f} ± {s:.1f}" for m, s in paper[task]]
+            row += bold_best(paper_cells, [m - s for m, s in paper[task]])
         lines.append("| " + " | ".join(row) + " |")
         curves = {f"K = {k}": [(r.timesteps, r.returns) for r in s.runs] for k, s in summaries.items() if s}
         png = out / f"kfold_{table.key}_{env}.png"
         if plot_learning_curves(curves, f"{env}, {table.key}", png):
             images.append(f"![{env}, {table.key}]({png.name})")
-    rates = {k: fallback_rate(runs, logs) for k, runs in fold_runs.items()}
+    rates = {k: fallback_rate(runs) for k, runs in fold_runs.items()}
     fallback = ", ".join(f"K = {k}: {rate:.0%}" for k, rate in rates.items() if rate is not None)
     # a single 5-episode evaluation is noisy: the same criterion on the last 3 evaluations shows whether it holds
     notes = [verdict(lower, seeds), "On each run's mean of its last 3 evaluations: " + verdict(late_lower, seeds)]
     if fallback:
         notes.append(f"Updates whose rollout held fewer trajectories than folds (contiguous pieces used): {fallback}.")
     return [*lines, "", *notes, "", *images, ""]
-
-
-KEPT_NOTE = "*Kept from an earlier report: fewer of this table's runs are on disk now than it shows.*"
 
 
 def finished_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> int:
@@ -314,60 +291,33 @@ def table_summaries(
     return merged
 
 
-def shown_runs(section: list[str]) -> int:
-    """The runs an earlier report's section counts in its cells (``(n=3)``)."""
-    return sum(int(n) for n in re.findall(r"\(n=(\d+)\)", "\n".join(section)))
-
-
-def previous_sections(report: Path) -> dict[str, list[str]]:
-    """The ``## `` sections of an earlier report, by heading line (empty when there is none)."""
-    sections: dict[str, list[str]] = {}
-    current: list[str] | None = None
-    for line in report.read_text().splitlines() if report.is_file() else []:
-        if line.startswith("## "):
-            current = sections.setdefault(line, [])
-        if current is not None:
-            current.append(line)
-    return sections
-
-
-def kept_section(section: list[str]) -> list[str]:
-    """An earlier report's section for a table with fewer finished runs on disk than it shows (e.g. runs measured on
-    another machine before run logs were committed): kept as it was, marked once, rather than replaced by a table
-    built from fewer runs."""
-    body = [line for line in section[1:] if line != KEPT_NOTE]
-    while body and not body[0]:
-        body.pop(0)
-    return [section[0], "", KEPT_NOTE, "", *body]
-
-
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--logs", type=Path, default=Path(__file__).resolve().parent / "logs")
+    parser.add_argument("--records", type=Path, default=records.RECORDS)
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
-    parser.add_argument("--name", default="kfold", help="grid name (benchmarks/kfold.sh: kfold)")
+    parser.add_argument("--name", default="kfold", help="the study (its references hold the paper's numbers)")
     return parser.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    folder = args.logs / args.name
+    references = load_study(args.name).references
     names = list(dict.fromkeys([args.name, *(table_grid(table, k, args.name) for table in TABLES for k in KS)]))
-    runs = {name: [load_run(args.logs / name, spec) for spec in discover_runs(args.logs / name)] for name in names}
+    runs = {name: load_runs(args.records, name)[0] for name in names}
     if not runs[args.name]:
-        print(f"no runs found in {folder}")
+        print(f"no run records in {args.records / args.name}")
         return 1
     by_grid = {name: summarize(grid_runs, reference="") for name, grid_runs in runs.items()}
     by_env = by_grid[args.name]
     complete = {(name, run.spec) for name, grid_runs in runs.items() for run in grid_runs if run.complete}
     planned = planned_runs(args.name)
     n_done, n_runs = len(planned & complete), len(planned)
-    sources = ", ".join(f"`{grid.relative_to_repo(args.logs / name)}`" for name in names)
+    sources = ", ".join(f"`{grid.relative_to_repo(args.records / name)}`" for name in names)
     lines = [
         "# K-fold baselines: the K-fold baseline paper's tables rebuilt",
         "",
-        f"Generated {datetime.now().astimezone().isoformat(timespec='seconds')} from {sources} by "
-        "`benchmarks/kfold_tables.py`; runs by `benchmarks/kfold.sh`.",
+        f"Built from the run records in {sources} by `benchmarks/kfold_tables.py` (`python -m benchmarks report kfold`);"
+        " the paper's numbers from `benchmarks/studies/kfold.yml`.",
         "",
         f"- {n_done} of the tables' {n_runs} runs complete (K x task x 3 seeds each). Each cell: final evaluation"
         " return (deterministic policy, 5 episodes) after 1M steps, mean ± std (population std) over the seeds (n)."
@@ -377,25 +327,21 @@ def main(argv: list[str] | None = None) -> int:
         "- Sampling: TRPO and TNPG collect each iteration's batch from 8 envs (8 x 6,250 and 8 x 625 steps;"
         " `benchmarks/conf/kfold/`), KFoldPPO from 8 envs x 64 steps (the entry's 512 per update; the first PPO"
         " grid used 8 x 512).",
-        step_size_note(by_env, folder),
+        step_size_note(by_env),
         "- The paper's numbers: rllab's MuJoCo tasks of 2016, which are not Gymnasium's -v5 tasks (models, rewards and"
-        " episode lengths differ), at a budget the paper does not state: compare the K trends, not the values.",
+        " episode lengths differ), at a budget the paper does not state: compare the K trends, not the values."
+        f" Source: {references['trpo_m1']['source'].split(', table')[0]}.",
         "- CPU time: user + system seconds of a K = 2 or K = 4 run over a K = 1 run (measured by the runner, so it does not"
         " depend on what else shared the cores; wall-clock seconds for runs recorded before the runner measured CPU).",
         "",
     ]
-    report = args.out / f"{args.name}.md"
-    earlier = previous_sections(report)
-    for table in TABLES:
-        section = earlier.get(f"## {table.title}", [])
-        table_runs = table_summaries(table, by_grid, args.name)
-        if finished_runs(table, table_runs) < shown_runs(section):
-            lines += kept_section(section)
-        else:
-            lines += render_table(table, table_runs, args.logs / (table.grid or args.name), args.out)
     args.out.mkdir(parents=True, exist_ok=True)
+    for table in TABLES:
+        paper = references[table.paper] if table.paper else None
+        lines += render_table(table, table_summaries(table, by_grid, args.name), paper, args.out)
+    report = args.out / f"{args.name}.md"
     report.write_text("\n".join(lines))
-    print(f"wrote {args.out / f'{args.name}.md'} ({n_done} complete runs)")
+    print(f"wrote {report} ({n_done} complete runs)")
     return 0
 
 

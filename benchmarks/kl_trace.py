@@ -1,10 +1,10 @@
 """How well AdaptiveKLPPO's β controller holds the KL at its target, read from the benchmark runs' training logs.
 
-    python benchmarks/kl_trace.py --logs benchmarks/logs/kl_penalty --out benchmarks/results --name kl_penalty
+    python benchmarks/kl_trace.py --name kl_penalty --out benchmarks/results
 
-rl-zoo3 trains with SB3's stdout logger, so every update's ``train/kl`` (mean exact KL(π_old‖π) over the rollout,
-measured after the epochs), ``train/kl_coef`` (β used in the update) and ``train/kl_target`` are in each run's
-``train.log``. For every AdaptiveKLPPO run this reports the fraction of updates whose KL stayed within
+Every update's ``train/kl`` (mean exact KL(π_old‖π) over the rollout, measured after the epochs), ``train/kl_coef``
+(β used in the update) and ``train/kl_target`` are SB3 logger scalars, kept in each run record
+(``benchmarks/records/<name>/``). For every AdaptiveKLPPO run this reports the fraction of updates whose KL stayed within
 [kl_target/1.5, 1.5·kl_target] (the band inside which β is left alone), and plots KL and β against timesteps.
 Written: ``<out>/<name>_kl.md`` and ``<out>/<name>_kl_<env>.png``.
 """
@@ -12,50 +12,25 @@ Written: ``<out>/<name>_kl.md`` and ``<out>/<name>_kl_<env>.png``.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import json
 import sys
 from collections import defaultdict
 from pathlib import Path
 
-import grid
 import numpy as np
+import records
 
 TOLERANCE = 1.5
 
 
-def parse_sb3_tables(text: str) -> list[dict[str, float]]:
-    """Every table SB3's stdout logger printed, as ``{"section/key": value}`` (non-numeric values skipped)."""
-    tables: list[dict[str, float]] = []
-    current: dict[str, float] = {}
-    section = ""
-    for line in text.splitlines():
-        if line.startswith("---"):
-            if current:
-                tables.append(current)
-            current, section = {}, ""
-            continue
-        if not (line.startswith("|") and line.rstrip().endswith("|")):
-            continue
-        cells = line.strip().strip("|").split("|")
-        if len(cells) != 2:
-            continue
-        key, value = cells[0][1:].rstrip(), cells[1].strip()  # drop the one space of cell padding
-        if not key.startswith(" "):
-            section = key.strip()
-            continue
-        with contextlib.suppress(ValueError):
-            current[section + key.strip()] = float(value)
-    if current:
-        tables.append(current)
-    return tables
-
-
-def kl_trace(log: str) -> dict[str, np.ndarray]:
-    """Per update: ``timesteps``, ``kl``, ``kl_coef`` and ``kl_target`` from the text of one run's training log."""
-    rows = [t for t in parse_sb3_tables(log) if "train/kl" in t and "train/kl_coef" in t]
+def kl_trace(train: dict[str, list[float | None]]) -> dict[str, np.ndarray]:
+    """Per update: ``timesteps``, ``kl``, ``kl_coef`` and ``kl_target`` from a run record's ``train`` scalars."""
     keys = {"timesteps": "time/total_timesteps", "kl": "train/kl", "kl_coef": "train/kl_coef", "kl_target": "train/kl_target"}
-    return {name: np.array([row.get(key, np.nan) for row in rows]) for name, key in keys.items()}
+    columns = {name: train.get(key) or [] for name, key in keys.items()}
+    rows = [i for i in range(len(columns["kl"])) if columns["kl"][i] is not None and columns["kl_coef"][i] is not None]
+    return {
+        name: np.array([column[i] if i < len(column) and column[i] is not None else np.nan for i in rows])
+        for name, column in columns.items()
+    }
 
 
 def in_band(trace: dict[str, np.ndarray]) -> float:
@@ -66,21 +41,18 @@ def in_band(trace: dict[str, np.ndarray]) -> float:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--logs", type=Path, default=Path("benchmarks/logs/kl_penalty"))
+    parser.add_argument("--records", type=Path, default=records.RECORDS)
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     parser.add_argument("--name", default="kl_penalty")
     args = parser.parse_args(argv)
 
     traces: dict[str, dict[str, list[tuple[int, dict[str, np.ndarray]]]]] = defaultdict(lambda: defaultdict(list))
-    for done in sorted(args.logs.glob("*/done.json")):
-        run = json.loads(done.read_text())
-        if run.get("status") != "done":
-            continue
-        trace = kl_trace(grid.read_log(done.parent))
+    for run in records.load(args.records, args.name)[0]:
+        trace = kl_trace(run["train"])
         if len(trace["kl"]):
             traces[run["env"]][run["algo"]].append((run["seed"], trace))
     if not traces:
-        print(f"no finished AdaptiveKLPPO runs under {args.logs}", file=sys.stderr)
+        print(f"no AdaptiveKLPPO run records in {args.records / args.name}", file=sys.stderr)
         return 2
 
     lines = [
@@ -89,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         "Per update, `train/kl` is the mean exact KL(π_old‖π) over the whole rollout after all epochs; β doubles when "
         "it exceeds 1.5·kl_target and halves below kl_target/1.5. *In band*: fraction of updates with KL inside "
         "[kl_target/1.5, 1.5·kl_target] (mean ± std over seeds). *Median KL / target* and the final β are over seeds "
-        "too. Parsed from the runs' stdout logs by `benchmarks/kl_trace.py`.",
+        "too. From the run records by `benchmarks/kl_trace.py`.",
         "",
     ]
     args.out.mkdir(parents=True, exist_ok=True)

@@ -13,9 +13,11 @@ runner wrote ``progress.csv`` have none, and their record says so).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
+import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -25,13 +27,14 @@ import numpy as np
 
 SCHEMA = "sb3-pgx-run-record/1"
 RECORDS = Path(__file__).resolve().parent / "records"
-SIGNIFICANT_DIGITS = 6  # of every float in a record: ample for returns and losses, and keeps the files small
+SIGNIFICANT_DIGITS = 8  # of every float in a record: returns print as their logs' do, and the files stay small
 #: keys of ``done.json`` copied into the record as they are
 COPIED = (
     "algo",
     "env",
     "seed",
     "run_id",
+    "n_timesteps_requested",
     "n_timesteps",
     "trained_timesteps",
     "n_envs",
@@ -39,9 +42,11 @@ COPIED = (
     "eval_episodes",
     "effective_eval_freq",
     "threads",
+    "extra_args",
     "params",
     "cpu_seconds",
     "wall_seconds",
+    "steps_per_second",
     "cpu_count",
     "load_average",
     "started_at",
@@ -85,6 +90,56 @@ def read_progress(exp_dir: Path | None) -> dict[str, list[float | None]]:
     return {key: [float(row[key]) if row.get(key) not in (None, "") else None for row in rows] for key in keys}
 
 
+def parse_sb3_tables(text: str) -> list[dict[str, float]]:
+    """Every table SB3's stdout logger printed, as ``{"section/key": value}`` (non-numeric values skipped).
+
+    Only for recording runs made before the runner wrote ``progress.csv``: their printed logs are all that holds
+    their ``train/*`` scalars, so their records are made from those once, and say so."""
+    tables: list[dict[str, float]] = []
+    current: dict[str, float] = {}
+    section = ""
+    for line in text.splitlines():
+        if line.startswith("---"):
+            if current:
+                tables.append(current)
+            current, section = {}, ""
+            continue
+        if not (line.startswith("|") and line.rstrip().endswith("|")):
+            continue
+        cells = line.strip().strip("|").split("|")
+        if len(cells) != 2:
+            continue
+        key, value = cells[0][1:].rstrip(), cells[1].strip()  # drop the one space of cell padding
+        if not key.startswith(" "):
+            section = key.strip()
+            continue
+        with contextlib.suppress(ValueError):
+            current[section + key.strip()] = float(value)
+    if current:
+        tables.append(current)
+    return tables
+
+
+def read_printed_train(log: str) -> dict[str, list[float | None]]:
+    """The ``time/total_timesteps`` and ``train/*`` values of the printed tables that have ``train/*`` keys, as
+    columns like :func:`read_progress`'s."""
+    rows = [table for table in parse_sb3_tables(log) if any(key.startswith("train/") for key in table)]
+    keys = sorted({key for row in rows for key in row if key == "time/total_timesteps" or key.startswith("train/")})
+    return {key: [row.get(key) for row in rows] for key in keys}
+
+
+def read_train(run_folder: Path, exp_dir: Path | None) -> tuple[dict[str, list[float | None]], str]:
+    """The run's ``train/*`` scalars and where they come from: SB3's ``progress.csv``, else (older runs) the tables
+    SB3 printed into the run's training log."""
+    train = read_progress(exp_dir)
+    if train:
+        return train, "progress.csv"
+    train = read_printed_train(grid.read_log(run_folder))
+    if train:
+        return train, "train.log: SB3's printed tables (the run predates progress.csv; values as printed, 4-5 digits)"
+    return {}, "none: the run predates progress.csv logging and printed no train/* table"
+
+
 def read_evaluations(exp_dir: Path | None) -> dict[str, list]:
     """Every evaluation: total timesteps, each episode's return and length (``evaluations.npz``)."""
     timesteps, returns, lengths = grid.load_evaluation_data(exp_dir)
@@ -98,7 +153,7 @@ def build_record(run_folder: Path, study: str) -> dict[str, Any]:
         raise ValueError(f"{run_folder}: not a finished run (no done.json with status 'done')")
     exp_dir = grid.experiment_dir(run_folder, done["algo"])
     argv = done.get("argv") or []
-    train = read_progress(exp_dir)
+    train, train_source = read_train(run_folder, exp_dir)
     software = dict(done.get("software") or {})
     return compact(
         {
@@ -108,29 +163,73 @@ def build_record(run_folder: Path, study: str) -> dict[str, Any]:
             "zoo_algo": argv[argv.index("--algo") + 1] if "--algo" in argv[:-1] else done["algo"],
             "command": portable_command(argv, run_folder),
             "config": grid.read_zoo_yaml(exp_dir, "config.yml"),
+            "hyperparams_file": grid.portable_path(done["hyperparams_file"]) if done.get("hyperparams_file") else None,
             "commit": software.pop("commit", "unknown"),
             "software": software,
             "evaluations": read_evaluations(exp_dir),
             "train": train,
-            "train_source": "progress.csv" if train else "none: the run predates progress.csv logging",
+            "train_source": train_source,
         }
     )
+
+
+def write_record(path: Path, record: dict[str, Any]) -> None:
+    """A record as JSON with one top-level key per line and each value on that line (compact, yet diffs show
+    which part of a record changed), written atomically."""
+    body = ",\n".join(f" {json.dumps(key)}: {json.dumps(value, separators=(',', ':'))}" for key, value in record.items())
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("{\n" + body + "\n}\n")
+    tmp.replace(path)
 
 
 def record_path(records: Path, study: str, run_id: str) -> Path:
     return records / study / f"{run_id}.json"
 
 
+def portable_invocation(invocation: dict[str, Any]) -> dict[str, Any]:
+    """A runner invocation of ``grid.json`` without machine paths: the command as run from the repository's root, no
+    interpreter path, and the working directory only where the command needs it (relative to the checkout; dropped
+    when it is a checkout's root or outside one)."""
+    kept = {key: value for key, value in invocation.items() if key not in ("python", "cwd")}
+    kept["command"] = grid.repo_relative_command(invocation["command"])
+    cwd = grid.portable_path(invocation.get("cwd") or "")
+    if cwd and not Path(cwd).is_absolute() and shlex.split(kept["command"])[1:2] != ["benchmarks/run.py"]:
+        kept["cwd"] = cwd
+    return kept
+
+
 def collect(study: str, logs: Path, records: Path) -> list[Path]:
-    """Write the record of every finished run of grid ``study`` under ``records/<study>/``; return the files."""
+    """Write the record of every finished run of grid ``study`` under ``records/<study>/``, and its runner
+    invocations as ``records/<study>/grid.json``; return the run records written."""
     written = []
-    for folder in sorted(path for path in (logs / study).iterdir() if (path / grid.DONE_FILE).is_file()):
-        record = build_record(folder, study)
+    folder = records / study
+    for run_folder in sorted(path for path in (logs / study).iterdir() if (path / grid.DONE_FILE).is_file()):
+        record = build_record(run_folder, study)
         path = record_path(records, study, record["run_id"])
         path.parent.mkdir(parents=True, exist_ok=True)
-        grid.write_json(path, record)
+        write_record(path, record)
         written.append(path)
+    invocations = (grid.read_json(logs / study / grid.GRID_FILE) or {}).get("invocations", [])
+    if invocations:
+        folder.mkdir(parents=True, exist_ok=True)
+        grid.write_json(folder / grid.GRID_FILE, {"name": study, "invocations": [portable_invocation(i) for i in invocations]})
     return written
+
+
+def load(records: Path, study: str) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The run records of ``study`` (by run id) and its runner invocations; ``ValueError`` for a record of another
+    schema, so that a report never reads a format it does not know."""
+    folder = records / study
+    runs = []
+    for path in sorted(folder.glob("*.json")):
+        if path.name == grid.GRID_FILE:
+            continue
+        record = json.loads(path.read_text())
+        if record.get("schema") != SCHEMA:
+            raise ValueError(f"{path}: schema {record.get('schema')!r}, this code reads {SCHEMA!r}")
+        runs.append(record)
+    invocations = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
+    return runs, invocations
 
 
 def main(argv: list[str] | None = None) -> int:

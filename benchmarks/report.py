@@ -21,6 +21,8 @@ from typing import Any
 import grid
 import matplotlib
 import numpy as np
+import records
+import stats
 from grid import RunSpec
 
 from sb3_pgx.plotting import fmt_steps, plot_learning_curves
@@ -54,14 +56,24 @@ DEFAULT_THRESHOLDS: dict[str, float] = {
 
 @dataclass
 class RunResult:
-    """One run of the grid and its deterministic evaluation curve (mean return of each evaluation)."""
+    """One run of the study and its deterministic evaluation curve (mean return of each evaluation)."""
 
     spec: RunSpec
-    status: str  # done / failed / incomplete / missing, see grid.run_status
-    record: dict[str, Any]  # done.json, else failed.json, else run.json (empty when missing)
+    status: str  # done (a run record exists) or missing (requested by the runner, no record: not finished)
+    record: dict[str, Any]  # the run record (benchmarks/records.py), empty when missing
     timesteps: np.ndarray
     returns: np.ndarray
-    hyperparams_file: Path | None = None  # the file it trained from, in this checkout (None: the zoo's default)
+
+    @classmethod
+    def from_record(cls, record: dict[str, Any]) -> RunResult:
+        evaluations = record["evaluations"]
+        returns = [float(np.mean(episodes)) for episodes in evaluations["returns"]]
+        spec = RunSpec(record["algo"], record["env"], int(record["seed"]))
+        return cls(spec, "done", record, np.asarray(evaluations["timesteps"], dtype=np.int64), np.asarray(returns))
+
+    @classmethod
+    def missing(cls, spec: RunSpec) -> RunResult:
+        return cls(spec, "missing", {}, np.zeros(0, dtype=np.int64), np.zeros(0))
 
     @property
     def complete(self) -> bool:
@@ -81,12 +93,7 @@ class RunResult:
         return int(self.timesteps[reached[0]]) if len(reached) else None
 
     def describe_incomplete(self) -> str:
-        problem = self.record.get("problem") or ""
-        text = {"failed": f"failed: {problem}", "incomplete": "running or interrupted", "missing": "not started"}.get(
-            self.status, f"{self.status}, no evaluation"
-        )
-        if len(self.timesteps):
-            text += f"; last eval @ {fmt_steps(self.timesteps[-1])}: {self.returns[-1]:.1f}"
+        text = "no record: not finished" if self.status == "missing" else "no evaluation"
         return f"{self.spec.algo} s{self.spec.seed} ({text})"
 
 
@@ -151,30 +158,15 @@ def threshold_for(env: str, overrides: dict[str, float]) -> tuple[float | None, 
     return (float(value), "Gymnasium reward_threshold") if value is not None else (None, "none")
 
 
-def discover_runs(folder: Path) -> list[RunSpec]:
-    """Runs requested by any ``run.py`` invocation (``grid.json``) plus any run folder found on disk."""
-    specs: list[RunSpec] = []
-    for invocation in (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", []):
-        specs += [RunSpec.from_dict(run) for run in invocation.get("runs", [])]
-    for run_file in sorted(folder.glob(f"*/{grid.RUN_FILE}")):
-        record = grid.read_json(run_file)
-        if record:
-            specs.append(RunSpec.from_dict(record))
-    return list(dict.fromkeys(specs))
-
-
-def load_run(folder: Path, spec: RunSpec) -> RunResult:
-    run_folder = folder / spec.run_id
-    status = grid.run_status(run_folder)
-    record = {}
-    for name in (grid.DONE_FILE, grid.FAILED_FILE, grid.RUN_FILE):
-        record = grid.read_json(run_folder / name) or {}
-        if record:
-            break
-    timesteps, returns = grid.load_evaluations(grid.experiment_dir(run_folder, spec.algo))
-    recorded = record.get("hyperparams_file")
-    conf_file = grid.in_this_checkout(recorded, record, run_folder) if recorded else None
-    return RunResult(spec=spec, status=status, record=record, timesteps=timesteps, returns=returns, hyperparams_file=conf_file)
+def load_runs(records_dir: Path, name: str) -> tuple[list[RunResult], list[dict[str, Any]]]:
+    """The study's runs (every run a runner invocation requested, plus any recorded run) and its invocations."""
+    recorded, invocations = records.load(records_dir, name)
+    runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
+    requested = [RunSpec.from_dict(run) for invocation in invocations for run in invocation.get("runs", [])]
+    for spec in requested:
+        runs.setdefault(spec, RunResult.missing(spec))
+    order = list(dict.fromkeys([*requested, *runs]))
+    return [runs[spec] for spec in order], invocations
 
 
 def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:
@@ -284,35 +276,48 @@ def env_table(summaries: dict[str, AlgoSummary], reference: str, threshold: floa
     return lines
 
 
-def shown_file(path: Path | None) -> str:
-    """How a report names a run's hyperparameter file."""
-    return grid.relative_to_repo(path) if path is not None else "rl-zoo3 default"
-
-
 def describe_budget(runs: list[RunResult]) -> list[str]:
     """Bullet points on budget, evaluation protocol, seeds, hyperparameter files and dates."""
     done = [run for run in runs if run.complete]
-    records = [run.record for run in done] or [run.record for run in runs]  # settings of unfinished runs if need be
+    records = [run.record for run in done]
 
     def values(key: str) -> str:
         found = sorted({str(record.get(key)) for record in records if record.get(key) is not None}, key=_natural)
         return ", ".join(found) if found else "?"
 
-    budget = values("n_timesteps") if done else values("n_timesteps_requested")
     lines = [
-        f"- Budget: {budget} environment steps per run "
+        f"- Budget: {values('n_timesteps')} environment steps per run "
         f"({len(done)} complete runs of {len(runs)}; seeds {', '.join(sorted({str(r.spec.seed) for r in runs}))}).",
         f"- Evaluation: every {values('effective_eval_freq')} steps (`--eval-freq {values('eval_freq')}`), "
         f"{values('eval_episodes')} episodes, deterministic actions (rl-zoo3's EvalCallback).",
     ]
-    files = sorted({f"{r.spec.algo}: `{shown_file(r.hyperparams_file)}`" for r in done})
+    files = sorted({f"{r.spec.algo}: `{r.record.get('hyperparams_file') or 'rl-zoo3 default'}`" for r in done})
     if files:
         lines.append(f"- Hyperparameter files: {'; '.join(files)}.")
     started = sorted(record["started_at"] for record in records if record.get("started_at"))
     finished = sorted(record["finished_at"] for record in records if record.get("finished_at"))
     if started and finished:
         lines.append(f"- Runs trained between {started[0]} and {finished[-1]}.")
+    lines += describe_load(records)
+    commits = sorted({str(record.get("commit")) for record in records})
+    if commits:
+        lines.append(f"- Code: commit {', '.join(f'`{commit[:12]}`' for commit in commits)}.")
     return lines
+
+
+def describe_load(records: list[dict[str, Any]]) -> list[str]:
+    """The machine's load while the runs trained, and a warning for runs that shared the CPUs with more runnable
+    processes than there were CPUs (their steps/s and CPU-time ratios are then unreliable)."""
+    loads = [(r["load_average"]["mean"], r["cpu_count"]) for r in records if r.get("load_average") and r.get("cpu_count")]
+    if not loads:
+        return ["- Machine load while training: not recorded (runs made before the runner recorded it)."] if records else []
+    means = [mean for mean, _ in loads]
+    line = f"- Machine load while training: mean load average {min(means):.2f}–{max(means):.2f} on {loads[0][1]} CPUs"
+    line += f" ({len(loads)} of {len(records)} runs recorded it)."
+    contended = sum(mean > cpus + 0.5 for mean, cpus in loads)
+    if contended:
+        line += f" **{contended} run(s) trained under contention** (load above the CPU count): read their speeds with care."
+    return [line]
 
 
 def _natural(text: str) -> tuple[int, float | str]:
@@ -330,8 +335,7 @@ def invoked_from(invocation: dict[str, Any]) -> str:
     return f"cwd {grid.portable_path(invocation['cwd'])}" if invocation.get("cwd") else "cwd unknown"
 
 
-def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
-    invocations = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
+def describe_commands(invocations: list[dict[str, Any]], runs: list[RunResult]) -> list[str]:
     lines = ["## Commands", ""]
     if invocations:
         lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
@@ -340,11 +344,62 @@ def describe_commands(folder: Path, runs: list[RunResult]) -> list[str]:
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
         jobs = sorted({str(inv.get("jobs")) for inv in invocations})
         lines += [f"Machine: {'; '.join(machines) or '?'}; parallel runs (`--jobs`): {', '.join(jobs)}.", ""]
-    commands = [run.record["command"] for run in runs if run.complete and run.record.get("command")]
-    commands = [grid.repo_relative_command(command) for command in commands]
+    commands = [shlex.join(run.record["command"]) for run in runs if run.complete and run.record.get("command")]
     if commands:
-        lines += ["<details><summary>Training command of every run</summary>", "", "```sh", *commands, "```", "</details>", ""]
+        lines += ["<details><summary>Training command of every run (RUN: its run folder)</summary>", ""]
+        lines += ["```sh", *commands, "```", "</details>", ""]
     return lines
+
+
+def uncertainty_table(summaries: dict[str, AlgoSummary], reference: str) -> list[str]:
+    """Final returns with 95% bootstrap CIs over seeds: mean, IQM, and the probability of improving on ``reference``."""
+    header = ["algo", "runs", "final return: mean [95% CI]", "IQM [95% CI]", f"P(final > {reference}'s) [95% CI]"]
+    lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
+    ref = summaries.get(reference)
+    for summary in summaries.values():
+        finals = summary.finals()
+        if not len(finals):
+            continue
+        if summary.algo == reference:
+            improvement = "(ref)"
+        elif ref is None or not ref.runs:
+            improvement = "—"
+        else:
+            improvement = stats.probability_of_improvement(finals, ref.finals()).format(2)
+        cells = [summary.algo, str(len(finals)), stats.mean(finals).format(), stats.iqm(finals).format(), improvement]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def across_envs(table: dict[str, dict[str, AlgoSummary]], reference: str) -> list[str]:
+    """The probability of improvement over ``reference`` averaged over the envs (runs resampled within each env):
+    it needs no score normalisation. Only for algos with the same number of complete runs on every env."""
+    if len(table) < 2:
+        return []
+    algos = list(dict.fromkeys(algo for summaries in table.values() for algo in summaries))
+    lines = [
+        "## Across envs",
+        "",
+        f"Probability that a run improves on a `{reference}` run of the same env, averaged over the "
+        f"{len(table)} envs, with a 95% stratified bootstrap CI (Agarwal et al. 2021):",
+        "",
+        "| algo | runs per env | P(final > " + reference + "'s) [95% CI] |",
+        "|---|---:|---:|",
+    ]
+    for algo in algos:
+        if algo == reference:
+            continue
+        pairs = [(summaries.get(algo), summaries.get(reference)) for summaries in table.values()]
+        counts = {len(s.runs) for s, _ in pairs if s is not None} | {-1 for s, _ in pairs if s is None}
+        ref_counts = {len(r.runs) for _, r in pairs if r is not None} | {-1 for _, r in pairs if r is None}
+        if len(counts) != 1 or len(ref_counts) != 1 or min(counts | ref_counts) < 1:
+            lines.append(f"| {algo} | unequal | — (needs the same number of complete runs on every env) |")
+            continue
+        scores = np.column_stack([s.finals() for s, _ in pairs])  # type: ignore[union-attr]
+        ref_scores = np.column_stack([r.finals() for _, r in pairs])  # type: ignore[union-attr]
+        estimate = stats.probability_of_improvement(scores, ref_scores)
+        lines.append(f"| {algo} | {counts.pop()} | {estimate.format(2)} |")
+    return [*lines, ""]
 
 
 NOTES = """## How to read the tables
@@ -356,6 +411,10 @@ NOTES = """## How to read the tables
   reached it, followed by (seeds that reached it / complete seeds).
 - *steps/s*: training budget / wall-clock seconds of the whole training subprocess (startup and evaluation episodes
   included), averaged over seeds; runs executed `--jobs` at a time on the same machine.
+- *95% CI*: percentile bootstrap over seeds (10,000 resamples, fixed seed; Agarwal et al. 2021, "Deep
+  Reinforcement Learning at the Edge of the Statistical Precipice"). *IQM* is the interquartile mean (with fewer than
+  4 runs it equals the mean); *P(final > ref's)* is the probability that a run's final return beats a reference
+  run's (ties count half). With 3 seeds these intervals are wide: read them before the point estimates.
 - Ratios are algo / reference: for the final return > 1 is better (shown as a difference Δ when the reference return
   is ≤ 0, where a ratio would mislead); for steps to threshold < 1 is faster (means over the seeds that reached it,
   so compare the counts too); for steps/s > 1 is faster.
@@ -365,26 +424,29 @@ NOTES = """## How to read the tables
 def render_markdown(
     name: str,
     folder: Path,
+    invocations: list[dict[str, Any]],
     runs: list[RunResult],
     table: dict[str, dict[str, AlgoSummary]],
     thresholds: dict[str, tuple[float | None, str]],
     plots: dict[str, str],
     reference: str,
 ) -> str:
-    logs = grid.relative_to_repo(folder)
-    lines = [f"# Benchmark `{name}`", "", f"Report built from the runs in `{logs}`.", "", *describe_budget(runs), ""]
+    source = grid.relative_to_repo(folder)
+    lines = [f"# Benchmark `{name}`", "", f"Report built from the run records in `{source}`.", "", *describe_budget(runs), ""]
     lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
     for env, summaries in table.items():
         threshold, source = thresholds[env]
         lines += [f"## {env}", ""]
         lines += [f"Threshold: {threshold:g} ({source})." if threshold is not None else "No threshold for this env.", ""]
         lines += [*env_table(summaries, reference, threshold), ""]
+        lines += [*uncertainty_table(summaries, reference), ""]
         incomplete = [run.describe_incomplete() for summary in summaries.values() for run in summary.incomplete]
         if incomplete:
             lines += [f"Incomplete runs (not counted): {'; '.join(incomplete)}.", ""]
         if env in plots:
             lines += [f"![{env} learning curves]({plots[env]})", ""]
-    lines += describe_commands(folder, runs)
+    lines += across_envs(table, reference)
+    lines += describe_commands(invocations, runs)
     lines.append(NOTES)
     return "\n".join(lines)
 
@@ -393,23 +455,26 @@ def render_markdown(
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(description="Markdown table + learning-curve PNGs for a grid run by run.py.")
+    parser = argparse.ArgumentParser(description="Markdown table + learning-curve PNGs for a study's run records.")
     parser.add_argument("--name", required=True, help="grid name (as given to run.py)")
     parser.add_argument("--reference", default="ppo", help="algo the ratios are computed against")
     parser.add_argument("--threshold", nargs="+", action="extend", default=[], metavar="ENV=VALUE")
-    parser.add_argument("--logs", type=Path, default=BENCHMARKS_DIR / "logs")
+    parser.add_argument("--records", type=Path, default=records.RECORDS, help="run records (default benchmarks/records)")
+    parser.add_argument(
+        "--logs", type=Path, help="first record the finished runs of <LOGS>/<name>/ (a grid run.py wrote) into --records"
+    )
     parser.add_argument("--out", type=Path, default=BENCHMARKS_DIR / "results")
     return parser.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    folder = grid.grid_dir(args.logs.resolve(), args.name)
-    specs = discover_runs(folder)
-    if not specs:
-        print(f"no runs found in {folder}", file=sys.stderr)
+    if args.logs is not None:
+        records.collect(args.name, args.logs.resolve(), args.records)
+    runs, invocations = load_runs(args.records, args.name)
+    if not runs:
+        print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
-    runs = [load_run(folder, spec) for spec in specs]
     table = summarize(runs, args.reference)
     overrides = parse_thresholds(args.threshold)
     thresholds = {env: threshold_for(env, overrides) for env in table}
@@ -420,7 +485,8 @@ def main(argv: list[str] | None = None) -> int:
         if plot_env(env, summaries, thresholds[env][0], f"{env} ({args.name})", args.out / png):
             plots[env] = png
     markdown_path = args.out / f"{args.name}.md"
-    markdown_path.write_text(render_markdown(args.name, folder, runs, table, thresholds, plots, args.reference))
+    folder = args.records / args.name
+    markdown_path.write_text(render_markdown(args.name, folder, invocations, runs, table, thresholds, plots, args.reference))
     n_complete = sum(run.complete for run in runs)
     print(f"{markdown_path}: {n_complete}/{len(runs)} complete runs, {len(plots)} plot(s) in {args.out}")
     return 0

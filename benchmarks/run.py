@@ -127,9 +127,10 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         "--params",
         nargs="+",
         default=[],
-        metavar="LABEL=OVERRIDES",
+        metavar="LABEL[@ENV]=OVERRIDES",
         help="zoo --hyperparams overrides of one label's runs: whitespace-separated KEY:VALUE, VALUE a Python "
-        "expression as for the zoo, e.g. \"k4=n_folds:4 fold_aggregation:'gradient'\"",
+        "expression as for the zoo, e.g. \"k4=n_folds:4 fold_aggregation:'gradient'\"; LABEL@ENV=... adds overrides "
+        "for that env's runs only (after the label's own)",
     )
     parser.add_argument("--eval-freq", type=int, default=25000, help="evaluate every this many *total* env steps")
     parser.add_argument("--eval-episodes", type=int, default=10)
@@ -141,6 +142,12 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         help="allow --jobs x --threads above the CPU count (CPU-time ratios measured so are unreliable)",
     )
     parser.add_argument("--logs", type=Path, default=DEFAULT_LOGS)
+    parser.add_argument(
+        "--records",
+        type=Path,
+        default=DEFAULT_LOGS.parent / "records",
+        help="committed run records: a run recorded there counts as done (default benchmarks/records; '' for none)",
+    )
     parser.add_argument("--status-every", type=float, default=300.0, help="seconds between progress reports (0: never)")
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     args = parser.parse_args(own)
@@ -158,12 +165,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         parser.error(
             "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO[:PATH] and --params LABEL=OVERRIDES"
         )
-    if unknown := sorted(set(args.params) - set(args.algos)):
+    if unknown := sorted({key.partition("@")[0] for key in args.params} - set(args.algos)):
         parser.error(f"--params for label(s) not in --algos: {', '.join(unknown)}")
     if args.params and {"-params", "--hyperparams"} & set(extra):
         # the zoo keeps only the last --hyperparams: the label's overrides would be silently dropped
         parser.error("--params cannot be combined with -params/--hyperparams after `--`: put them in --params")
     args.logs = args.logs.resolve()
+    args.records = args.records.resolve() if str(args.records) not in ("", ".") else None
     return args, extra
 
 
@@ -171,6 +179,11 @@ def grid_specs(algos: list[str], envs: list[str], seeds: list[int]) -> list[RunS
     """All runs, seed-major: the first seed of every (env, algo) pair runs first, so early results cover all pairs."""
     specs = [RunSpec(algo, env, seed) for seed in seeds for env in envs for algo in algos]
     return list(dict.fromkeys(specs))  # drop duplicates, keep order
+
+
+def run_params(spec: RunSpec, args: argparse.Namespace) -> list[str]:
+    """The zoo ``--hyperparams`` overrides of one run: its label's, then its label's for its env."""
+    return [*args.params.get(spec.algo, []), *args.params.get(f"{spec.algo}@{spec.env}", [])]
 
 
 def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: list[str]) -> list[str]:
@@ -186,8 +199,8 @@ def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: 
     command += ["--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.eval_episodes)]
     command += ["--num-threads", str(args.threads)]
     command += ["--log-formats", "stdout", "csv"]  # progress.csv: the train/* scalars, for reports (not the printed tables)
-    if spec.algo in args.params:  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
-        command += ["--hyperparams", *args.params[spec.algo]]
+    if params := run_params(spec, args):  # one variant of a shared hyperparameter file (e.g. K = 4 of a K-fold grid)
+        command += ["--hyperparams", *params]
     return command + extra
 
 
@@ -266,7 +279,7 @@ def run_record(spec: RunSpec, command: list[str], started_at: str, args: argpars
         "eval_episodes": args.eval_episodes,
         "threads": args.threads,
         "extra_args": extra,
-        "params": args.params.get(spec.algo, []),
+        "params": run_params(spec, args),
         "command": shlex.join(command),
         "argv": command,
         "started_at": started_at,
@@ -413,20 +426,24 @@ def settings_changed(record: dict, spec: RunSpec, args: argparse.Namespace, extr
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "extra_args": extra,
-        "params": args.params.get(spec.algo, []),
+        "params": run_params(spec, args),
     }
     recorded = {"params": [], **record}  # runs recorded before --params existed had no overrides
     return [f"{key} {recorded.get(key)!r} -> {value!r}" for key, value in current.items() if recorded.get(key) != value]
 
 
 def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> list[RunSpec]:
-    """The runs without ``done.json``; warn about finished runs whose settings differ from the requested ones."""
+    """The runs without ``done.json`` in the logs and without a committed run record (``--records``, so that a
+    fresh checkout resumes a study instead of retraining it); warn about finished runs whose settings differ from
+    the requested ones."""
     pending = []
     for spec in specs:
         folder = grid.run_dir(args.logs, args.name, spec)
-        if grid.run_status(folder) != "done":
+        recorded = grid.read_json(args.records / args.name / f"{spec.run_id}.json") if args.records else None
+        finished = grid.read_json(folder / grid.DONE_FILE) if grid.run_status(folder) == "done" else recorded
+        if finished is None:
             pending.append(spec)
-        elif changed := settings_changed(grid.read_json(folder / grid.DONE_FILE) or {}, spec, args, extra):
+        elif changed := settings_changed(finished, spec, args, extra):
             log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {folder} to rerun it")
     return pending
 

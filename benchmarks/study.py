@@ -7,6 +7,7 @@ A study file names what is compared and how::
       ppg: {algo: ppg}            # the file `train` picks: the bundled hyperparams/ppg.yml, else rl-zoo3's
       ppo: {algo: ppo, hyperparams: benchmarks/conf/ppo.yml}
       npg_reject: {algo: npg, overrides: {reject_bad_steps: "True"}}
+      k2: {algo: ppo_kfold, overrides: {n_folds: 2}, env_overrides: {Hopper-v5: {baseline_net_arch: "[256,256]"}}}
     envs: [LunarLander-v3]
     seeds: [0, 1, 2]
     budget: 1000000               # or per env: {Hopper-v5: 500000, LunarLander-v3: 1000000}
@@ -14,10 +15,14 @@ A study file names what is compared and how::
     reference: ppo                # the variant the ratios are computed against (default: the first)
     thresholds: {LunarLander-v3: 200}
     report: comparison            # benchmarks/report.py (the default)
+    references:                   # numbers from elsewhere that a report shows beside ours, each with its source
+      paper: {source: "Authors, Title (year), Table 1", ...}
 
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
-string). Paths are relative to the repository's root. ``report`` may also name another script of ``benchmarks/``
-that takes ``--out`` (``{script: kfold_tables.py, args: [...]}``); such reports are built but not checked.
+string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
+``report`` may also name another script of ``benchmarks/`` that takes ``--records`` and ``--out``
+(``{script: kfold_tables.py, args: [...]}``), be a list of reports, or say that the study's runs are reported in
+another study's report (``{in: kfold}``).
 """
 
 from __future__ import annotations
@@ -29,10 +34,11 @@ from typing import Any
 import yaml
 from grid import RunSpec
 
-REPO = Path(__file__).resolve().parent.parent
-STUDIES = Path(__file__).resolve().parent / "studies"
-KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report"}
-VARIANT_KEYS = {"algo", "hyperparams", "overrides"}
+BENCHMARKS = Path(__file__).resolve().parent
+REPO = BENCHMARKS.parent
+STUDIES = BENCHMARKS / "studies"
+KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report", "references"}
+VARIANT_KEYS = {"algo", "hyperparams", "overrides", "env_overrides", "envs"}
 
 
 class StudyError(ValueError):
@@ -48,6 +54,12 @@ class Variant:
     algo: str
     hyperparams: str | None = None
     overrides: dict[str, str] = field(default_factory=dict)
+    env_overrides: dict[str, dict[str, str]] = field(default_factory=dict)
+    envs: tuple[str, ...] | None = None  # the study's envs this variant runs on (None: all)
+
+    def overrides_for(self, env: str) -> dict[str, str]:
+        """The ``--hyperparams`` overrides of this variant's runs on ``env``."""
+        return {**self.overrides, **self.env_overrides.get(env, {})}
 
 
 @dataclass(frozen=True)
@@ -62,44 +74,108 @@ class Study:
     eval_episodes: int
     reference: str | None
     thresholds: dict[str, float]
-    report: str | dict[str, Any]
+    reports: tuple[str | dict[str, Any], ...]  # "comparison" or {script, args}; empty when reported in another study
+    reported_in: str | None = None  # the study whose report shows this study's runs
+    references: dict[str, Any] = field(default_factory=dict)
 
     def run_specs(self) -> list[RunSpec]:
         """Every run of the study (variant label, env, seed)."""
-        return [RunSpec(v.label, env, seed) for v in self.variants for env in self.envs for seed in self.seeds]
+        return [RunSpec(v.label, env, seed) for v in self.variants for env in self.variant_envs(v) for seed in self.seeds]
+
+    def variant_envs(self, variant: Variant) -> tuple[str, ...]:
+        """The envs ``variant`` runs on, in the study's order."""
+        return tuple(env for env in self.envs if env in (variant.envs or self.envs))
+
+    def variant(self, label: str) -> Variant:
+        return next(v for v in self.variants if v.label == label)
 
     @property
     def n_runs(self) -> int:
         return len(self.run_specs())
 
-    def runner_args(self, jobs: int = 2, threads: int = 1) -> list[str]:
-        """The ``benchmarks/run.py`` arguments that run this study (resuming what is done)."""
-        args = ["--name", self.name, "--algos", *(v.label for v in self.variants), "--envs", *self.envs]
+    def runner_invocations(self, jobs: int = 2, threads: int = 1) -> list[list[str]]:
+        """The ``benchmarks/run.py`` arguments that run this study (resuming what is done): one invocation per set
+        of envs that variants run on (the runner trains every label on every env it is given)."""
+        groups: dict[tuple[str, ...], list[Variant]] = {}
+        for variant in self.variants:
+            groups.setdefault(self.variant_envs(variant), []).append(variant)
+        return [self._runner_args(variants, envs, jobs, threads) for envs, variants in groups.items()]
+
+    def _runner_args(self, variants: list[Variant], envs: tuple[str, ...], jobs: int, threads: int) -> list[str]:
+        args = ["--name", self.name, "--algos", *(v.label for v in variants), "--envs", *envs]
         args += ["--seeds", *map(str, self.seeds)]
         if isinstance(self.budget, dict):
-            args += ["--budget", *(f"{env}={steps}" for env, steps in self.budget.items())]
+            args += ["--budget", *(f"{env}={steps}" for env, steps in self.budget.items() if env in envs)]
         elif self.budget is not None:
             args += ["--n-timesteps", str(self.budget)]
-        confs = [f"{v.algo}={v.hyperparams}" for v in self.variants if v.label == v.algo and v.hyperparams]
-        variants = [
-            f"{v.label}={v.algo}" + (f":{v.hyperparams}" if v.hyperparams else "") for v in self.variants if v.label != v.algo
-        ]
-        params = [f"{v.label}={' '.join(f'{k}:{x}' for k, x in v.overrides.items())}" for v in self.variants if v.overrides]
-        for flag, values in (("--conf", confs), ("--variant", variants), ("--params", params)):
+        confs = [f"{v.algo}={v.hyperparams}" for v in variants if v.label == v.algo and v.hyperparams]
+        labels = [f"{v.label}={v.algo}" + (f":{v.hyperparams}" if v.hyperparams else "") for v in variants]
+        labels = [label for label, v in zip(labels, variants) if v.label != v.algo]
+        params = [f"{v.label}={_overrides(v.overrides)}" for v in variants if v.overrides]
+        params += [f"{v.label}@{env}={_overrides(o)}" for v in variants for env, o in v.env_overrides.items() if o]
+        for flag, values in (("--conf", confs), ("--variant", labels), ("--params", params)):
             if values:
                 args += [flag, *values]
         args += ["--eval-freq", str(self.eval_freq), "--eval-episodes", str(self.eval_episodes)]
         return [*args, "--jobs", str(jobs), "--threads", str(threads), "--status-every", "600"]
 
-    def report_args(self) -> tuple[str, list[str]]:
-        """The report script (in ``benchmarks/``) and its arguments."""
-        if self.report == "comparison":
-            args = ["--name", self.name, "--reference", self.reference or self.variants[0].label]
-            if self.thresholds:
-                args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
-            return "report.py", args
-        assert isinstance(self.report, dict)
-        return str(self.report["script"]), [str(arg) for arg in self.report.get("args", [])]
+    def report_args(self) -> list[tuple[str, list[str]]]:
+        """Each report script (in ``benchmarks/``) and its arguments."""
+        scripts = []
+        for report in self.reports:
+            if report == "comparison":
+                args = ["--name", self.name, "--reference", self.reference or self.variants[0].label]
+                if self.thresholds:
+                    args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
+                scripts.append(("report.py", args))
+            else:
+                assert isinstance(report, dict)
+                scripts.append((str(report["script"]), [str(arg) for arg in report.get("args", [])]))
+        return scripts
+
+    def record_problems(self, record: dict[str, Any]) -> list[str]:
+        """Why a run record is not a run of this study ([] when it is): its run, zoo algorithm, overrides, budget and
+        evaluation must be the study's, and its hyperparameter file the variant's (or, for a renamed file, the
+        configuration it trained with must be the one the variant's file gives)."""
+        spec = RunSpec(str(record["algo"]), str(record["env"]), int(record["seed"]))
+        where = f"record {record.get('run_id', spec.run_id)}"
+        if spec not in self.run_specs():
+            return [f"{where}: not one of the study's runs"]
+        variant, env = self.variant(spec.algo), spec.env
+        budget = self.budget.get(env) if isinstance(self.budget, dict) else self.budget
+        expected = {
+            "zoo algorithm": (record.get("zoo_algo"), variant.algo),
+            "overrides": (record.get("params"), [f"{k}:{v}" for k, v in variant.overrides_for(env).items()]),
+            "evaluation": ((record.get("eval_freq"), record.get("eval_episodes")), (self.eval_freq, self.eval_episodes)),
+        }
+        if budget is not None:
+            expected["budget"] = (record.get("n_timesteps"), budget)
+        problems = [f"{where}: {what} {got!r}, the study's {want!r}" for what, (got, want) in expected.items() if got != want]
+        if record.get("hyperparams_file") != variant.hyperparams and variant.hyperparams is not None:
+            wanted = expected_config(variant, env)
+            if wanted != record.get("config"):
+                trained_from = record.get("hyperparams_file")
+                problems.append(f"{where}: trained from {trained_from}, not the study's {variant.hyperparams}")
+        return problems
+
+
+def expected_config(variant: Variant, env: str) -> dict[str, Any]:
+    """The hyperparameters rl-zoo3 saves (``config.yml``) for a run of ``variant`` on ``env`` from its file today."""
+    import ast
+
+    assert variant.hyperparams is not None
+    entries = yaml.safe_load((REPO / variant.hyperparams).read_text()) or {}
+    config = dict(entries.get(env, entries.get("default", {})))
+    for key, value in variant.overrides_for(env).items():
+        try:
+            config[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            config[key] = value
+    return config
+
+
+def _overrides(overrides: dict[str, str]) -> str:
+    return " ".join(f"{key}:{value}" for key, value in overrides.items())
 
 
 def _require(condition: bool, where: str, message: str) -> None:
@@ -107,18 +183,70 @@ def _require(condition: bool, where: str, message: str) -> None:
         raise StudyError(f"{where}: {message}")
 
 
-def _variant(label: str, data: Any, where: str) -> Variant:
+def _overrides_of(data: Any, where: str, what: str) -> dict[str, str]:
+    _require(isinstance(data or {}, dict), where, f"{what} maps keys to values")
+    overrides = {str(k): str(v) for k, v in (data or {}).items()}
+    spaced = [key for key, value in overrides.items() if any(c.isspace() for c in key + value)]
+    _require(not spaced, where, f"{what}: override {spaced[:1]} has a space (write e.g. dict(a=[64,64]))")
+    return overrides
+
+
+def _variant(label: str, data: Any, where: str, envs: list[str]) -> Variant:
     _require(isinstance(data, dict), where, f"variant {label!r} must be a mapping with 'algo'")
     _require(not (unknown := set(data) - VARIANT_KEYS), where, f"variant {label!r}: unknown key(s) {sorted(unknown)}")
     _require(isinstance(data.get("algo"), str), where, f"variant {label!r}: 'algo' (a zoo key) is required")
     hyperparams = data.get("hyperparams")
     if hyperparams is not None:
         _require((REPO / hyperparams).is_file(), where, f"variant {label!r}: no file {hyperparams}")
-    _require(isinstance(data.get("overrides") or {}, dict), where, f"variant {label!r}: 'overrides' maps keys to values")
-    overrides = {str(k): str(v) for k, v in (data.get("overrides") or {}).items()}
-    spaced = [key for key, value in overrides.items() if any(c.isspace() for c in key + value)]
-    _require(not spaced, where, f"variant {label!r}: override {spaced[:1]} has a space (write e.g. dict(a=[64,64]))")
-    return Variant(label, data["algo"], hyperparams, overrides)
+    overrides = _overrides_of(data.get("overrides"), where, f"variant {label!r}: 'overrides'")
+    per_env = data.get("env_overrides") or {}
+    _require(
+        isinstance(per_env, dict) and set(per_env) <= set(envs),
+        where,
+        f"variant {label!r}: 'env_overrides' maps some of the study's envs to overrides",
+    )
+    env_overrides = {
+        str(env): _overrides_of(o, where, f"variant {label!r}: env_overrides of {env}") for env, o in per_env.items()
+    }
+    only = data.get("envs")
+    _require(
+        only is None or (_distinct(only, str) and set(only) <= set(envs)),
+        where,
+        f"variant {label!r}: 'envs' is a list of some of the study's envs",
+    )
+    return Variant(label, data["algo"], hyperparams, overrides, env_overrides, tuple(only) if only else None)
+
+
+def _reports(data: Any, where: str, studies: list[str]) -> tuple[tuple[str | dict[str, Any], ...], str | None]:
+    """(reports, reported_in) of a study's ``report`` value."""
+    if isinstance(data, dict) and set(data) == {"in"}:
+        _require(data["in"] in studies, where, f"'report': no study {data['in']!r} to be reported in")
+        return (), str(data["in"])
+    reports = tuple(data) if isinstance(data, list) else (data,)
+
+    def valid(report: Any) -> bool:
+        if report == "comparison":
+            return True
+        ok = isinstance(report, dict) and set(report) <= {"script", "args"} and isinstance(report.get("script"), str)
+        return ok and isinstance(report.get("args", []), list) and (BENCHMARKS / report["script"]).is_file()
+
+    _require(
+        bool(reports) and all(valid(r) for r in reports),
+        where,
+        "'report' is 'comparison', {script: NAME.py, args: [...]} (a script of benchmarks/), a list of these, or {in: STUDY}",
+    )
+    return reports, None
+
+
+def _references(data: Any, where: str) -> dict[str, Any]:
+    _require(isinstance(data or {}, dict), where, "'references' maps names to reference data")
+    for name, reference in (data or {}).items():
+        _require(
+            isinstance(reference, dict) and isinstance(reference.get("source"), str),
+            where,
+            f"reference {name!r} needs a 'source' (authors, title, year, table)",
+        )
+    return dict(data or {})
 
 
 def load_study(name: str, folder: Path = STUDIES) -> Study:
@@ -139,9 +267,9 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
     _require(isinstance(data["variants"], dict) and data["variants"], where, "'variants' maps run labels to variants")
     bad_labels = [str(label) for label in data["variants"] if not str(label).replace("_", "").replace("-", "").isalnum()]
     _require(not bad_labels, where, f"variant label {bad_labels[:1]}: letters, digits, '_' and '-' only")
-    variants = tuple(_variant(str(label), spec, where) for label, spec in data["variants"].items())
     envs, seeds = data["envs"], data["seeds"]
     _require(_distinct(envs, str), where, "'envs' is a list of distinct env ids")
+    variants = tuple(_variant(str(label), spec, where, envs) for label, spec in data["variants"].items())
     _require(_distinct(seeds, int), where, "'seeds' is a list of distinct integers")
     budget = data.get("budget")
     steps = list(budget.values()) if isinstance(budget, dict) else [budget]
@@ -163,11 +291,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in thresholds.items()
     )
     _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
-    report = data.get("report", "comparison")
-    good_report = report == "comparison" or (
-        isinstance(report, dict) and isinstance(report.get("script"), str) and isinstance(report.get("args", []), list)
-    )
-    _require(good_report, where, "'report' is 'comparison' or {script: NAME.py, args: [...]}")
+    reports, reported_in = _reports(data.get("report", "comparison"), where, study_names(folder))
     return Study(
         name=name,
         title=str(data["title"]),
@@ -179,7 +303,9 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         eval_episodes=int(evaluation["episodes"]),
         reference=reference,
         thresholds={str(env): float(value) for env, value in thresholds.items()},
-        report=report,
+        reports=reports,
+        reported_in=reported_in,
+        references=_references(data.get("references"), where),
     )
 
 

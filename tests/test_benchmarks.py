@@ -54,10 +54,17 @@ def benchmark_module(name: str) -> ModuleType:
 
 
 def write_finished_run(
-    folder: Path, label: str, env: str, seed: int, returns: tuple, record: dict | None = None, log: str = ""
+    folder: Path,
+    label: str,
+    env: str,
+    seed: int,
+    returns: tuple,
+    record: dict | None = None,
+    log: str = "",
+    config: dict | None = None,
 ) -> None:
     """A run folder as benchmarks/run.py leaves a finished run: run.json, done.json, train.log, evaluations.npz
-    (one evaluation every 50k steps with these mean returns)."""
+    (one evaluation every 50k steps with these mean returns) and, given ``config``, rl-zoo3's config.yml."""
     import numpy as np
 
     grid = benchmark_module("grid")
@@ -67,9 +74,20 @@ def write_finished_run(
     exp_dir.mkdir(parents=True)
     results = np.array([[value, value] for value in returns])
     np.savez(exp_dir / "evaluations.npz", timesteps=50_000 * np.arange(1, len(returns) + 1), results=results)
+    if config is not None:
+        (exp_dir / env).mkdir()
+        (exp_dir / env / "config.yml").write_text(yaml.safe_dump(config))
     grid.write_json(run_folder / grid.RUN_FILE, spec.to_dict())  # what the runner writes at start ...
-    grid.write_json(run_folder / grid.DONE_FILE, {**spec.to_dict(), **(record or {})})  # ... and at the end
+    done = {**spec.to_dict(), "run_id": spec.run_id, "status": "done", **(record or {})}
+    grid.write_json(run_folder / grid.DONE_FILE, done)  # ... and at the end
     (run_folder / grid.LOG_FILE).write_text(log)
+
+
+def collect_records(logs: Path, records_dir: Path) -> None:
+    """The run records of every grid under ``logs`` (benchmarks/records.py collect)."""
+    records = benchmark_module("records")
+    for folder in sorted(path for path in logs.iterdir() if path.is_dir()):
+        records.collect(folder.name, logs, records_dir)
 
 
 def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
@@ -102,7 +120,10 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "1 done (skipped), 0 to run" in again.stdout
     assert json.loads((run_folder / "done.json").read_text()) == done
 
-    run_script("report.py", "--name", "tiny", "--logs", str(logs), "--out", str(out), "--reference", "ppg")
+    records = tmp_path / "records"
+    report_args = ["--name", "tiny", "--logs", str(logs), "--records", str(records), "--out", str(out), "--reference", "ppg"]
+    run_script("report.py", *report_args)
+    assert (records / "tiny" / "ppg_CartPole-v1_s0.json").is_file()  # the report reads the run's record
     markdown = (out / "tiny.md").read_text()
     assert "## CartPole-v1" in markdown
     row = next(line for line in markdown.splitlines() if line.startswith("| ppg | 1 | "))
@@ -139,6 +160,12 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "starting none of the 1 queued run(s), waiting for 0" in stopped.stdout
     assert not (logs / "tiny" / "ppg_CartPole-v1_s2").exists()
 
+    # a fresh checkout has the run records, not the logs: a recorded run counts as done
+    (logs / "tiny" / "STOP").unlink()
+    shutil.rmtree(logs / "tiny")
+    resumed = run_script("run.py", *grid_args, "--records", str(records))
+    assert "1 done (skipped), 0 to run" in resumed.stdout and not (logs / "tiny" / "ppg_CartPole-v1_s0").exists()
+
 
 def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
     run = benchmark_module("run")
@@ -156,14 +183,18 @@ def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
     assert run.load_summary([1.0, 2.0, 3.5]) == {"mean": 2.17, "max": 3.5, "samples": 3}
 
 
-def test_kl_trace_reads_what_sb3_prints() -> None:
-    """benchmarks/kl_trace.py parses SB3's stdout tables back into the values that were logged."""
-    kl_trace = benchmark_module("kl_trace")
+def test_records_of_older_runs_read_what_sb3_printed_and_kl_trace_reads_records() -> None:
+    """A run made before progress.csv: its record's train/* scalars are SB3's printed tables parsed back into the
+    values that were logged (tables without train/* keys skipped); kl_trace.py reads them from the record."""
+    records, kl_trace = benchmark_module("records"), benchmark_module("kl_trace")
 
     logged = [(2048, 0.0123, 1.0), (4096, 0.004, 2.0), (6144, 0.05, 1.0)]
     keys = ("time/total_timesteps", "train/kl", "train/kl_coef")
-    text = sb3_stdout([{"rollout/ep_rew_mean": -3.5, **dict(zip(keys, row)), "train/kl_target": 0.01} for row in logged])
-    trace = kl_trace.kl_trace("Loading hyperparameters\n" + text)
+    updates = [{"rollout/ep_rew_mean": -3.5, **dict(zip(keys, row)), "train/kl_target": 0.01} for row in logged]
+    text = sb3_stdout([{"eval/mean_reward": 1.0, "time/total_timesteps": 1000}, *updates])
+    train = records.read_printed_train("Loading hyperparameters\n" + text)
+    assert sorted(train) == ["time/total_timesteps", "train/kl", "train/kl_coef", "train/kl_target"]
+    trace = kl_trace.kl_trace(train)
     assert trace["timesteps"].tolist() == [s for s, _, _ in logged]
     assert trace["kl"].tolist() == [k for _, k, _ in logged]
     assert trace["kl_coef"].tolist() == [b for _, _, b in logged]
@@ -239,7 +270,8 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     finished_run("ppo_m2_k2", "Hopper-v5", 0, 33.0, {"wall_seconds": 20.0})
     finished_run("trpo_m2_k8", "Hopper-v5", 0, 1.0, {"wall_seconds": 10.0})  # a K outside the tables: not counted
 
-    assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
+    collect_records(logs, tmp_path / "records")
+    assert kfold_tables.main(["--records", str(tmp_path / "records"), "--out", str(out)]) == 0
     markdown = (out / "kfold.md").read_text()
     # 4 tables + the first PPO grid's + TNPG with rllab's rule, 27 runs each, + the critic-matched PPO table's 18, less
     # the K = 1 runs that two tables show (TRPO's 9, PPO's 9): 171
@@ -273,23 +305,7 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     # sb3-contrib's per-dimension KL times Hopper's 3 action dimensions: mean(0.004, 0.006) x 3
     assert "mean joint KL per step: 0.015 on Hopper." in markdown
 
-    # a table with fewer finished runs on disk than its earlier section shows keeps that section (marked once);
-    # the others are rebuilt
-    for folder in (logs / "kfold").glob("trpo_m2_k2_*"):
-        shutil.rmtree(folder)
-    finished_run("npg_k1", "Hopper-v5", 0, 7.0, {"wall_seconds": 10.0})
-    for _ in range(2):  # twice: the mark is not repeated
-        assert kfold_tables.main(["--logs", str(logs), "--out", str(out)]) == 0
-    rebuilt = (out / "kfold.md").read_text()
-    kept = rebuilt.split("## Method 2 (gradient averaging) with TRPO")[1].split("\n## ")[0]
-    assert kept.count(kfold_tables.KEPT_NOTE) == 1 and kept.replace(kfold_tables.KEPT_NOTE + "\n\n", "") == section
-    method1 = rebuilt.split("## Method 1 (parameter averaging) with TRPO")[1].split("\n## ")[0]
-    assert "| Hopper | 200.0 ± 100.0 (n=2) | — | — |" in method1 and kfold_tables.KEPT_NOTE not in method1
-    npg = rebuilt.split("## Method 2 with TNPG")[1].split("\n## ")[0]
-    assert "| Hopper | 7.0 ± 0.0 (n=1) | — | — |" in npg and kfold_tables.KEPT_NOTE not in npg
-    ppo = rebuilt.split("## Method 2 with KFoldPPO")[1]
-    assert "| Hopper | 11.0 ± 0.0 (n=1) | — | — |" in ppo and kfold_tables.KEPT_NOTE not in ppo
-    assert "| Walker | — | — | — |" in ppo  # no runs yet: an empty row
+    assert "Kota, Mishra, Srinivasa et al." in markdown  # the paper's numbers come with their source (the study file)
 
 
 @pytest.mark.parametrize(
@@ -315,36 +331,43 @@ def test_kfold_paper_configurations_keep_the_papers_settings(algo: str, conf: st
 
 
 def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
-    """benchmarks/kfold_pick.py: the K > 1 variant with the best mean − std of the last-3-evaluation means."""
-    folder = tmp_path / "logs" / "kfold_check"
-    # last 3 evaluations' means per seed: k1 (90, 110) -> 100 ± 10; m1_k2 (150, 50) -> 100 ± 50; m2_k2 and m1_k4
-    # (80, 100) -> 90 ± 10, a tie that the smaller K wins (m1_k4 comes first on disk); m2_k4 one seed: not picked
-    seeds = {"ppo_k1": (90, 110), "ppo_m1_k2": (150, 50), "ppo_m1_k4": (80, 100), "ppo_m2_k2": (80, 100)}
-    seeds["ppo_m2_k4"] = (200,)
-    # as the runner records them: the hyperparameter file the zoo read, CPU seconds (K = 1 100 s, m2_k2 150 s), and
-    # for K > 1 the logged train/fold_fallback (m2_k2: 1 of its 4 updates)
-    bundled = str(BENCHMARKS.parent / "hyperparams" / "ppo_kfold.yml")
+    """benchmarks/kfold_pick.py: the K > 1 variant with the best mean − std of the last-3-evaluation means; K and the
+    method come from the configuration each run trained with, not from its label."""
+    logs = tmp_path / "logs"
+    # last 3 evaluations' means per seed: K = 1 (90, 110) -> 100 ± 10; M1 K = 2 (150, 50) -> 100 ± 50; M2 K = 2 and
+    # M1 K = 4 (80, 100) -> 90 ± 10, a tie that the smaller K wins (M1 K = 4 comes first on disk); M2 K = 4 one seed
+    # (not picked). Labels that say nothing about K: the configuration does.
+    seeds = {"base": (90, 110), "avg2": (150, 50), "avg4": (80, 100), "grad2": (80, 100), "grad4": (200,)}
+    folds = {"base": (1, "gradient"), "avg2": (2, "parameters"), "avg4": (4, "parameters"), "grad2": (2, "gradient")}
+    folds["grad4"] = (4, "gradient")
     for label, means in seeds.items():
+        k, method = folds[label]
         for seed, mean in enumerate(means):
-            record = {"hyperparams_file": bundled, "cpu_seconds": 150.0 if label == "ppo_m2_k2" else 100.0}
-            record["params"] = ["n_folds:2", "n_envs:8"]  # the K-fold keys are the label's, n_envs an override
-            fallbacks = [float(seed == 0), 0.0] if label == "ppo_m2_k2" else [0.0]
-            log = sb3_stdout([{"train/fold_fallback": value} for value in fallbacks]) if label != "ppo_k1" else ""
-            write_finished_run(folder, label, "CartPole-v1", seed, (-1000.0, mean - 1, mean, mean + 1), record, log)
+            # as the runner records them: the hyperparameter file the zoo read, CPU seconds (K = 1 100 s, grad2
+            # 150 s), the command (its zoo algorithm) and for K > 1 the logged train/fold_fallback (grad2: 1 of 4)
+            record = {"hyperparams_file": str(BENCHMARKS.parent / "hyperparams" / "ppo_kfold.yml")}
+            record["cpu_seconds"] = 150.0 if label == "grad2" else 100.0
+            record["params"] = [f"n_folds:{k}", f"fold_aggregation:'{method}'", "n_envs:8"]
+            record["argv"] = ["python", "-m", "sb3_pgx", "train", "--algo", "ppo_kfold"]
+            fallbacks = [float(seed == 0), 0.0] if label == "grad2" else [0.0]
+            log = sb3_stdout([{"train/fold_fallback": value} for value in fallbacks]) if k > 1 else ""
+            config = {"n_folds": k, "fold_aggregation": method, "n_envs": 8}
+            returns = (-1000.0, mean - 1, mean, mean + 1)
+            write_finished_run(logs / "kfold_check", label, "CartPole-v1", seed, returns, record, log, config)
+    collect_records(logs, tmp_path / "records")
     kfold_pick = benchmark_module("kfold_pick")
-    assert kfold_pick.main(["--logs", str(tmp_path / "logs"), "--out", str(tmp_path)]) == 0
+    assert kfold_pick.main(["--records", str(tmp_path / "records"), "--out", str(tmp_path)]) == 0
     markdown = (tmp_path / "kfold_tuning.md").read_text()
-    rows = {line.split("|")[1].strip(): line for line in markdown.splitlines() if line.startswith("| ppo_")}
-    assert "**picked**" in rows["ppo_m2_k2"] and "| 80.0 |" in rows["ppo_m2_k2"]  # 90 - 10 beats 100 - 50
+    rows = {line.split("|")[1].strip(): line for line in markdown.splitlines() if line.startswith("| ") and "|---" not in line}
+    assert "| grad2 | 2 | gradient |" in rows["grad2"] and "| avg4 | 4 | parameters |" in rows["avg4"]
+    assert "**picked**" in rows["grad2"] and "| 80.0 |" in rows["grad2"]  # 90 - 10 beats 100 - 50
     assert sum("**picked**" in row for row in rows.values()) == 1
-    assert "Picked ppo_m2_k2: mean − std 80.0, below K = 1's 90.0." in markdown
-    assert "Hyperparameters: `hyperparams/ppo_kfold.yml`." in markdown  # no --conf-file: the bundled file
+    assert "Picked grad2: mean − std 80.0, below K = 1's 90.0." in markdown
+    assert "Hyperparameters: `hyperparams/ppo_kfold.yml`." in markdown  # a path of this checkout, portable
     assert "Overrides of the entry: `n_envs:8`." in markdown
-    assert "| 1.50x | 25% |" in rows["ppo_m2_k2"] and "| 1.00x | 0% |" in rows["ppo_m1_k2"]
-    assert "| 1.00x | — |" in rows["ppo_k1"]  # K = 1 has no folds to fall back from
-    with pytest.raises(ValueError, match="not a kfold_check label"):
-        kfold_pick.describe("ppo_k2")
-    # the overrides line names what the grid changed in the entry, wherever the K-fold keywords stand
+    assert "| 1.50x | 25% |" in rows["grad2"] and "| 1.00x | 0% |" in rows["avg2"]
+    assert "| 1.00x | — |" in rows["base"]  # K = 1 has no folds to fall back from
+    # the overrides line names what the study changed in the entry, wherever the K-fold keywords stand
     record = {"params": ["n_envs:8", "n_folds:2", "batch_size:64", "fold_aggregation:'gradient'"]}
     assert kfold_pick.overrides(record) == "n_envs:8 batch_size:64"
     assert kfold_pick.overrides({"params": ["n_folds:1", "fold_aggregation:'gradient'"]}) == ""
@@ -353,45 +376,22 @@ def test_kfold_pick_ranks_variants_by_mean_minus_std(tmp_path: Path) -> None:
 def test_kfold_pick_names_entry_changes_since_the_runs(tmp_path: Path) -> None:
     """A table whose runs trained with settings the entry no longer has says which keys changed (not the ones that
     the run set on its command line)."""
-    from collections import OrderedDict
-
-    import yaml
-
-    folder = tmp_path / "logs" / "kfold_check"
-    conf = tmp_path / "ppo_kfold.yml"
-    conf.write_text(yaml.safe_dump({"CartPole-v1": {"n_envs": 8, "baseline_net_arch": [64, 64], "n_folds": 2}}))
-    for seed in (0, 1):  # recorded in another checkout: its paths are read from this one
-        elsewhere = f"/elsewhere/checkout/logs/kfold_check/ppo_k1_CartPole-v1_s{seed}"
-        record = {"hyperparams_file": "/elsewhere/checkout/ppo_kfold.yml", "params": ["n_folds:1"]}
-        record["argv"] = ["python", "-m", "sb3_pgx", "train", "-f", elsewhere, "--conf-file", record["hyperparams_file"]]
-        write_finished_run(folder, "ppo_k1", "CartPole-v1", seed, (1.0, 2.0, 3.0), record)
-    saved = {"n_envs": 8, "baseline_net_arch": [32, 32], "n_folds": 1, "n_baseline_epochs": 10}  # as trained
     kfold_pick = benchmark_module("kfold_pick")
-    runs = [kfold_pick.load_run(folder, spec) for spec in kfold_pick.discover_runs(folder)]
-    summaries = kfold_pick.summarize(runs, reference="")["CartPole-v1"]
-
-    assert kfold_pick.entry_changes("CartPole-v1", summaries, folder) == []  # no config.yml: nothing to compare
-    for seed in (0, 1):
-        zoo_dir = folder / f"ppo_k1_CartPole-v1_s{seed}" / "algo" / "CartPole-v1_1" / "CartPole-v1"
-        zoo_dir.mkdir()
-        (zoo_dir / "config.yml").write_text(yaml.dump(OrderedDict(sorted(saved.items()))))  # rl-zoo3's format
-    assert kfold_pick.entry_changes("CartPole-v1", summaries, folder) == [
-        "`baseline_net_arch`: [32, 32] -> [64, 64]",
-        "`n_baseline_epochs`: 10 -> unset",
+    entry = yaml.safe_load((BENCHMARKS.parent / "hyperparams" / "ppo_kfold.yml").read_text())["CartPole-v1"]
+    trained = {**entry, "n_folds": 1, "n_baseline_epochs": entry["n_baseline_epochs"] + 1, "n_envs": 3}
+    trained.pop("baseline_net_arch")
+    record = {"hyperparams_file": "hyperparams/ppo_kfold.yml", "params": ["n_folds:1"], "config": trained}
+    record.update(algo="ppo_k1", env="CartPole-v1", seed=0, zoo_algo="ppo_kfold")
+    record["evaluations"] = {"timesteps": [1000], "returns": [[1.0]], "lengths": [[1]]}
+    run = kfold_pick.RunResult.from_record(record)
+    summaries = kfold_pick.summarize([run], reference="")["CartPole-v1"]
+    assert kfold_pick.entry_changes("CartPole-v1", summaries) == [
+        f"`baseline_net_arch`: unset -> {entry['baseline_net_arch']}",
+        f"`n_baseline_epochs`: {entry['n_baseline_epochs'] + 1} -> {entry['n_baseline_epochs']}",
+        f"`n_envs`: 3 -> {entry['n_envs']}",
     ]
-
-
-def test_recorded_paths_map_into_this_checkout(tmp_path: Path) -> None:
-    """grid.in_this_checkout: a path a run recorded in the checkout it ran in is read from the same place here."""
-    grid = benchmark_module("grid")
-    folder = tmp_path / "main" / "benchmarks" / "logs" / "kfold" / "ppo_k1_Hopper-v5_s0"
-    record = {"argv": ["python", "-f", "/work/main/benchmarks/logs/kfold/ppo_k1_Hopper-v5_s0", "-n", "10"]}
-    here = tmp_path / "main" / "hyperparams" / "ppo_kfold.yml"
-    assert grid.in_this_checkout("/work/main/hyperparams/ppo_kfold.yml", record, folder) == here
-    assert grid.in_this_checkout("/opt/other.yml", record, folder) == Path("/opt/other.yml")  # outside the checkout
-    assert grid.in_this_checkout("/work/x.yml", {"argv": ["python", "-f"]}, folder) == Path("/work/x.yml")  # no -f
-    same = {"argv": ["python", "-f", str(folder)]}  # recorded here: unchanged
-    assert grid.in_this_checkout(str(here), same, folder) == here
+    run.record["config"] = {**entry, "n_folds": 1}
+    assert kfold_pick.entry_changes("CartPole-v1", summaries) == []  # n_folds is the run's own override
 
 
 def test_reports_name_paths_relative_to_the_repository() -> None:
@@ -482,9 +482,9 @@ def test_run_records_are_compact_portable_and_read_sb3_csv(tmp_path: Path) -> No
     assert record["command"][:2] == ["python", "-m"]
     assert record["command"][-3:] == ["RUN", "--conf-file", "benchmarks/conf/kfold/npg_paper.yml"]
     assert str(tmp_path) not in written[0].read_text() and "/opt/venv" not in written[0].read_text()
-    assert record["cpu_seconds"] == 12.3457  # six significant digits
+    assert record["cpu_seconds"] == 12.345679  # eight significant digits
     assert record["evaluations"]["timesteps"] == [50000, 100000]
-    assert record["evaluations"]["returns"] == [[10.0, 10.0], [20.1235, 20.1235]]
+    assert record["evaluations"]["returns"] == [[10.0, 10.0], [20.123457, 20.123457]]
     assert record["train"] == {"time/total_timesteps": [5000.0, 10000.0], "train/step_rejected": [1.0, None]}
     assert record["train_source"] == "progress.csv"
     assert json.loads(written[1].read_text())["train_source"].startswith("none")
@@ -494,35 +494,33 @@ def test_run_records_are_compact_portable_and_read_sb3_csv(tmp_path: Path) -> No
         records.build_record(logs / "k3_Hopper-v5_s0", "g")
 
 
-def recorded_invocations(report: Path) -> list[list[str]]:
-    """The runner commands a generated report lists under "Runner invocations" (arguments after run.py)."""
-    import shlex
-
-    lines = [line.split("  # ")[0] for line in report.read_text().splitlines() if line.startswith("python benchmarks/run.py")]
-    return [shlex.split(line)[2:] for line in lines]
-
-
 STUDY_NAMES = sorted(path.stem for path in (BENCHMARKS / "studies").glob("*.yml"))
 
 
 @pytest.mark.parametrize("name", STUDY_NAMES)
-def test_study_files_run_the_commands_of_their_published_runs(name: str, monkeypatch) -> None:
-    """Every run a study's report rests on (its recorded runner invocations) is a run of the study file, with the
-    same train command."""
-    run, study = benchmark_module("run"), benchmark_module("study")
-    monkeypatch.chdir(BENCHMARKS.parent)  # the runner resolves hyperparameter paths against the working directory
+def test_committed_records_are_runs_of_their_study(name: str) -> None:
+    """Every committed run record of a study is one of the study file's runs, with its zoo algorithm, overrides,
+    budget, evaluation and hyperparameter file (or the configuration that file gives)."""
+    records, study = benchmark_module("records"), benchmark_module("study")
     spec = study.load_study(name)
-    study_args, _ = run.parse_args(spec.runner_args())
-    study_specs = set(run.grid_specs(study_args.algos, study_args.envs, study_args.seeds))
-    invocations = recorded_invocations(BENCHMARKS / "results" / f"{name}.md")
-    assert invocations, f"benchmarks/results/{name}.md lists no runner invocation"
-    for argv in invocations:
-        recorded, extra = run.parse_args(argv)
-        for run_spec in run.grid_specs(recorded.algos, recorded.envs, recorded.seeds):
-            assert run_spec in study_specs, f"{run_spec} of `{' '.join(argv)}` is not in the study"
-            folder = Path("RUN")
-            assert run.train_command(run_spec, folder, study_args, []) == run.train_command(run_spec, folder, recorded, extra)
-    assert len(study_specs) == spec.n_runs
+    runs, _ = records.load(records.RECORDS, name)
+    assert [problem for record in runs for problem in spec.record_problems(record)] == []
+    assert len(set(spec.run_specs())) == spec.n_runs
+
+
+def test_a_record_that_is_not_the_studys_run_is_named() -> None:
+    records, study = benchmark_module("records"), benchmark_module("study")
+    kfold = study.load_study("kfold")
+    record = next(r for r in records.load(records.RECORDS, "kfold")[0] if r["algo"] == "npg_m2_k2")
+    assert kfold.record_problems(record) == []  # trained from the file's earlier name, with the same configuration
+    where = f"record {record['run_id']}"
+    assert kfold.record_problems({**record, "n_timesteps": 5}) == [f"{where}: budget 5, the study's 1000000"]
+    assert kfold.record_problems({**record, "params": ["n_folds:4"]})[0].startswith(f"{where}: overrides ['n_folds:4']")
+    assert kfold.record_problems({**record, "seed": 7}) == [f"record {record['run_id']}: not one of the study's runs"]
+    changed = {**record, "config": {**record["config"], "gamma": 0.5}}
+    assert kfold.record_problems(changed) == [
+        f"{where}: trained from benchmarks/conf/kfold/npg_seed.yml, not the study's benchmarks/conf/kfold/npg_paper.yml"
+    ]
 
 
 def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> None:
@@ -548,7 +546,15 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
         ({"seeds": [0, 0]}, "'seeds' is a list of distinct integers"),
         ({"variants": {"a b": {"algo": "ppg"}}}, "variant label ['a b']: letters, digits"),
         ({"variants": {"x": {"algo": "ppg", "overrides": {"policy_kwargs": "dict(a=[64, 64])"}}}}, "has a space"),
-        ({"report": {"script": "kfold_tables.py", "args": "--name"}}, "'report' is 'comparison' or"),
+        ({"report": {"script": "kfold_tables.py", "args": "--name"}}, "'report' is 'comparison', {script"),
+        ({"report": {"script": "no_such_script.py"}}, "'report' is 'comparison', {script"),
+        ({"report": {"in": "elsewhere"}}, "'report': no study 'elsewhere' to be reported in"),
+        ({"references": {"paper": {"Hopper": [1, 2]}}}, "reference 'paper' needs a 'source'"),
+        (
+            {"variants": {"x": {"algo": "ppg", "env_overrides": {"Hopper-v5": {"n_epochs": 3}}}}},
+            "variant 'x': 'env_overrides' maps some of the study's envs",
+        ),
+        ({"variants": {"x": {"algo": "ppg", "envs": ["Hopper-v5"]}}}, "variant 'x': 'envs' is a list of some"),
     ]
     for change, message in bad:
         (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, **change}))
@@ -556,18 +562,33 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
             study.load_study("s", tmp_path)
     (tmp_path / "s.yml").write_text(yaml.safe_dump(good))
     loaded = study.load_study("s", tmp_path)
-    assert loaded.runner_args()[:6] == ["--name", "s", "--algos", "ppg", "--envs", "CartPole-v1"]
-    assert loaded.report_args() == ("report.py", ["--name", "s", "--reference", "ppg"])  # default: the first variant
+    assert loaded.runner_invocations()[0][:6] == ["--name", "s", "--algos", "ppg", "--envs", "CartPole-v1"]
+    assert loaded.report_args() == [("report.py", ["--name", "s", "--reference", "ppg"])]  # default: the first variant
     # a variant under its own label without a file: the runner lets `train` pick the file, as for a plain algo
     (tmp_path / "s.yml").write_text(
         yaml.safe_dump({**good, "variants": {"long": {"algo": "ppo", "overrides": {"n_epochs": 20}}}})
     )
-    args = study.load_study("s", tmp_path).runner_args()
+    [args] = study.load_study("s", tmp_path).runner_invocations()
     assert args[args.index("--variant") + 1] == "long=ppo" and args[args.index("--params") + 1] == "long=n_epochs:20"
     run = benchmark_module("run")
     parsed, _ = run.parse_args(args)
     assert parsed.variant == {"long": ("ppo", None)}
     assert "--conf-file" not in run.train_command(run.RunSpec("long", "CartPole-v1", 0), Path("RUN"), parsed, [])
+    # per-env overrides come after the variant's own, for that env only; a variant on some envs runs on those only
+    two_envs = {**good, "envs": ["CartPole-v1", "Acrobot-v1"]}
+    variants = {
+        "k2": {"algo": "ppo", "overrides": {"n_epochs": 2}, "env_overrides": {"Acrobot-v1": {"n_steps": 64}}},
+        "short": {"algo": "ppo", "envs": ["Acrobot-v1"]},
+    }
+    (tmp_path / "s.yml").write_text(yaml.safe_dump({**two_envs, "variants": variants}))
+    loaded = study.load_study("s", tmp_path)
+    assert [spec.run_id for spec in loaded.run_specs()] == ["k2_CartPole-v1_s0", "k2_Acrobot-v1_s0", "short_Acrobot-v1_s0"]
+    first, second = loaded.runner_invocations()
+    assert second[second.index("--algos") : second.index("--seeds")] == ["--algos", "short", "--envs", "Acrobot-v1"]
+    parsed, _ = run.parse_args(first)
+    commands = {env: run.train_command(run.RunSpec("k2", env, 0), Path("RUN"), parsed, []) for env in two_envs["envs"]}
+    assert commands["CartPole-v1"][-2:] == ["--hyperparams", "n_epochs:2"]
+    assert commands["Acrobot-v1"][-3:] == ["--hyperparams", "n_epochs:2", "n_steps:64"]
     with pytest.raises(study.StudyError, match=r"no study 'nope' \(known: s\)"):
         study.load_study("nope", tmp_path)
 
@@ -612,8 +633,10 @@ def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_
     assert command_line.check_report("npg_hopper") == ""  # the committed runs rebuild the committed report
     final_row = next(line for line in committed.splitlines() if line.startswith("| npg_reject |"))
     (tmp_path / "npg_hopper.md").write_text(committed.replace(final_row, final_row.replace("| 3 |", "| 4 |", 1)))
-    assert command_line.check_report("npg_hopper").startswith("differs from its rebuild in 2 line(s)")
-    assert command_line.check_report("kl_penalty").startswith("no committed report")  # (none in tmp_path)
+    assert command_line.check_report("npg_hopper").startswith("npg_hopper.md differs from its rebuild in 2 line(s)")
+    (tmp_path / "npg_hopper.md").unlink()
+    assert command_line.check_report("npg_hopper") == "no committed report npg_hopper.md"
+    assert command_line.check_report("kl_penalty").startswith("cannot rebuild: no run records committed")
 
 
 def test_recorded_paths_become_relative_to_whichever_checkout_recorded_them() -> None:
@@ -629,3 +652,60 @@ def test_recorded_paths_become_relative_to_whichever_checkout_recorded_them() ->
     )
     quoted = "python -m sb3_pgx train --hyperparams 'fold_aggregation:'\"'\"'gradient'\"'\"''"
     assert grid.repo_relative_command(quoted) == quoted  # shlex round trip
+
+
+def test_stats_give_the_papers_estimates_with_bootstrap_intervals() -> None:
+    """benchmarks/stats.py against hand-computed values: the IQM trims a quarter at each end, the probability of
+    improvement counts ties half and averages over tasks, the CIs resample runs within each task and are
+    reproducible."""
+    import numpy as np
+
+    stats = benchmark_module("stats")
+    assert stats.iqm([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0]).value == 4.5  # mean of 3, 4, 5, 6
+    assert stats.iqm([1.0, 2.0, 9.0]).value == 4.0  # fewer than 4 scores: nothing trimmed
+    assert stats.probability_of_improvement([1.0, 2.0], [0.0, 3.0]).value == 0.5  # wins 2 of 4 pairs
+    assert stats.probability_of_improvement([1.0, 3.0], [1.0, 2.0]).value == 0.625  # 2 wins, 1 tie of 4
+    # two tasks, X always worse on the first and better on the second: 0.5 in every resample (stratified)
+    x, y = np.array([[1.0, 5.0], [2.0, 6.0]]), np.array([[3.0, 1.0], [4.0, 2.0]])
+    assert stats.probability_of_improvement(x, y) == stats.Estimate(0.5, 0.5, 0.5)
+    # per-task resampling keeps each column's values in its column: the mean of task means lies between them
+    scores = np.array([[0.0, 100.0], [1.0, 101.0], [2.0, 102.0]])
+    estimate = stats.mean(scores)
+    assert estimate.value == 51.0 and 50.0 <= estimate.low < 51.0 < estimate.high <= 52.0
+    assert stats.mean(scores) == estimate  # fixed seed: the same digits on every rebuild
+    constant = stats.mean([3.0, 3.0, 3.0])
+    assert (constant.low, constant.high) == (3.0, 3.0)
+    # the interval of the mean of 30 standard normal draws holds the sample mean and is about ±1.96/sqrt(30) wide
+    draws = np.random.default_rng(1).standard_normal(30)
+    wide = stats.mean(draws)
+    assert wide.low < draws.mean() < wide.high and 0.55 < wide.high - wide.low < 0.85
+    assert stats.Estimate(1.234, 0.5, 2.0).format(2) == "1.23 [0.50, 2.00]"
+    with pytest.raises(ValueError, match="same tasks"):
+        stats.probability_of_improvement(x, y[:, :1])
+    with pytest.raises(ValueError, match="finite"):
+        stats.mean([1.0, float("nan")])
+    with pytest.raises(ValueError, match="non-empty"):
+        stats.iqm([])
+
+
+def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Path) -> None:
+    """report.py: per env, final returns with bootstrap CIs and P(final > reference's); across envs the probability
+    of improvement averaged over envs, only when every env has the same number of runs."""
+    logs, records_dir = tmp_path / "logs", tmp_path / "records"
+    finals = {("a", "E1"): (1.0, 2.0, 3.0), ("ref", "E1"): (0.0, 0.5, 4.0), ("a", "E2"): (9.0, 9.0, 9.0)}
+    finals[("ref", "E2")] = (1.0, 1.0, 1.0)
+    for (label, env), values in finals.items():
+        for seed, value in enumerate(values):
+            write_finished_run(logs / "g", label, env, seed, (0.0, value), {"n_timesteps": 100})
+    collect_records(logs, records_dir)
+    report = benchmark_module("report")
+    assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
+    markdown = (tmp_path / "g.md").read_text()
+    e1 = markdown.split("## E1")[1].split("## E2")[0]
+    # E1: a beats ref in 6 of 9 pairs (1 > 0, 0.5; 2 > 0, 0.5; 3 > 0, 0.5)
+    assert "| a | 3 | 2.0 [1.0, 3.0] | 2.0 [1.0, 3.0] | 0.67 [" in e1 and "| ref | 3 | 1.5 [" in e1
+    across = markdown.split("## Across envs")[1]
+    assert "| a | 3 | 0.83 [" in across  # (6/9 + 9/9) / 2
+    (records_dir / "g" / "a_E2_s2.json").unlink()  # E2 has 2 runs of a now: no average over envs
+    assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
+    assert "| a | unequal |" in (tmp_path / "g.md").read_text()
