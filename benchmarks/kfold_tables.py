@@ -28,13 +28,13 @@ from study import load_study
 from sb3_pgx.plotting import plot_learning_curves
 
 KS = (1, 2, 4)
-SEEDS = (0, 1, 2)  # benchmarks/kfold.sh's
+SEEDS = (0, 1, 2)  # the K-fold studies'
 TASKS = {"Walker": "Walker2d-v5", "Hopper": "Hopper-v5", "Cheetah": "HalfCheetah-v5"}
 
 
 @dataclass(frozen=True)
 class Table:
-    algo: str  # label prefix of benchmarks/kfold.sh: trpo, npg, ppo
+    algo: str  # label prefix of the K-fold studies' variants: trpo, npg, ppo
     method: str  # m1 (parameter averaging) or m2 (gradient averaging); K = 1 is the same run for both
     title: str
     paper: str | None  # the key of its numbers in the study's references (the K-fold baseline paper's table)
@@ -48,7 +48,7 @@ class Table:
 
     @property
     def labels(self) -> dict[int, str]:
-        """K -> run label of benchmarks/kfold.sh."""
+        """K -> run label (variant) of the K-fold studies."""
         return {k: f"{self.algo}_k1" if k == 1 else f"{self.algo}_{self.method}_k{k}" for k in KS}
 
 

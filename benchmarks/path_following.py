@@ -1,6 +1,6 @@
-"""Issue-6 benchmark, evaluation half: learned path followers against the classical controllers on fixed paths.
+"""Path-following benchmark, evaluation half: learned path followers against the classical controllers on fixed paths.
 
-    benchmarks/path_following.sh                  # trains 3 seeds of DDPG, PPO and PPG on both envs (harness)
+    python -m benchmarks run path_following       # trains 3 seeds of DDPG, PPO and PPG on both envs
     python benchmarks/path_following.py --logs benchmarks/logs/path_following --out benchmarks/results
 
 Every finished run of the grid (its final model, ``<env>.zip``) and the classical controllers drive the same
@@ -135,7 +135,7 @@ def write_report(args: argparse.Namespace, runs: list[dict[str, Any]], summaries
         f"- {args.n_paths} fixed evaluation paths: reset seeds {args.first_seed}..{args.first_seed + args.n_paths - 1}"
         " (the same path and start pose on every env; never a training reset).",
         "- Learned agents: final model of each training seed, deterministic actions, bundled hyperparameters "
-        "(`hyperparams/{ddpg,ppo,ppg}.yml`), trained by `benchmarks/path_following.sh`; mean ± std over seeds.",
+        "(`hyperparams/{ddpg,ppo,ppg}.yml`), trained by `python -m benchmarks run path_following`; mean ± std over seeds.",
         "- Budgets: " + ", ".join(f"{a} on {e}: {n:,} steps" for a, e, n in budgets) + ".",
         "- Completion: the robot reached the end of the path (no stray beyond the bound, no time-out). Cross-track "
         "error e: distance to the path per step; `max e` is the largest over all paths (mean over seeds of each "

@@ -312,7 +312,7 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     ("algo", "conf", "batch"), [("trpo_kfold", "trpo_paper.yml", 50_000), ("npg_kfold", "npg_paper.yml", 5_000)]
 )
 def test_kfold_paper_configurations_keep_the_papers_settings(algo: str, conf: str, batch: int, tmp_path: Path) -> None:
-    """The K-fold grid's configurations, built through rl-zoo3 as benchmarks/kfold.sh runs them, collect the paper's
+    """The K-fold study's configurations, built through rl-zoo3 as its runs are, collect the paper's
     data size per iteration and use its networks (policy 100-50 tanh, fold critics 32-32), for K = 4."""
     import rl_zoo3
     from torch import nn

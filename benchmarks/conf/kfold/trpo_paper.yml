@@ -1,6 +1,6 @@
 # K-fold benchmark, the TRPO setting of the K-fold baseline paper (Kota et al. arXiv 1701.00867): 50,000 steps per
 # iteration, policy MLP 100-50(-25) with tanh, baseline MLP 32-32 fitted with Adam, K set per run
-# (benchmarks/kfold.sh: --params n_folds / fold_aggregation).
+# (benchmarks/studies/kfold.yml: overrides n_folds / fold_aggregation).
 # * Policy net: pi=[100, 50] with tanh (SB3 applies one activation to every hidden layer). The paper's third layer
 #   (25 units, no nonlinearity) followed by the linear mean layer is a single linear map of rank at most 25, which is
 #   more than the action dimension (3 or 6), so both nets represent the same functions; the training dynamics differ
