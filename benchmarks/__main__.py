@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import importlib
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -35,6 +36,49 @@ LOGS = BENCHMARKS / "logs"
 RESULTS = BENCHMARKS / "results"
 RECORDS = records.RECORDS
 ARCHIVE = RESULTS / "archive"  # reports whose runs' raw logs were lost: kept for the record, not rebuildable
+SNIPPETS = RESULTS / "snippets"  # each comparison report's headline, quoted by the README and the docs
+#: where the README and the docs quote a report: ``<!-- results:STUDY -->text<!-- /results -->``, text generated
+QUOTE = re.compile(r"(<!-- results:(?P<name>[\w-]+) -->)(?P<body>.*?)(<!-- /results -->)", re.S)
+
+
+def quoting_files() -> list[Path]:
+    """The hand-written pages that may quote generated results."""
+    repo = BENCHMARKS.parent
+    return [repo / "README.md", *sorted(path for path in (repo / "docs").rglob("*.md") if "_build" not in path.parts)]
+
+
+def quote_snippets(names: set[str]) -> list[Path]:
+    """Put the current headline of each study in ``names`` wherever the README or the docs quote it; the files
+    changed."""
+    changed = []
+    for path in quoting_files():
+        text = path.read_text()
+
+        def fill(match: re.Match[str]) -> str:
+            snippet = SNIPPETS / f"{match['name']}.md"
+            if match["name"] not in names or not snippet.is_file():
+                return match[0]
+            return match[1] + snippet.read_text().strip() + match[4]
+
+        new = QUOTE.sub(fill, text)
+        if new != text:
+            path.write_text(new)
+            changed.append(path)
+    return changed
+
+
+def misquotes() -> list[str]:
+    """Quotes in the README and the docs that differ from their study's committed headline."""
+    problems = []
+    for path in quoting_files():
+        for match in QUOTE.finditer(path.read_text()):
+            snippet = SNIPPETS / f"{match['name']}.md"
+            where = f"{path.relative_to(BENCHMARKS.parent)}: the quote of {match['name']}"
+            if not snippet.is_file():
+                problems.append(f"{where} has no generated headline (benchmarks/results/snippets/{match['name']}.md)")
+            elif match["body"].strip() != snippet.read_text().strip():
+                problems.append(f"{where} differs from its generated headline")
+    return problems
 
 
 def done_runs(study: Study, logs: Path = LOGS) -> int:
@@ -98,6 +142,9 @@ def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
     for script, args in study.report_args():
         module = importlib.import_module(Path(script).stem)
         status = max(status, int(module.main([*args, "--records", str(RECORDS), "--out", str(out)]) or 0))
+    if out == RESULTS:
+        for path in quote_snippets({name}):
+            print(f"quoted the new headline of {name} in {path.relative_to(BENCHMARKS.parent)}")
     return status
 
 
@@ -114,18 +161,19 @@ def check_report(name: str) -> str:
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:
         if report_study(name, Path(tmp), collect=False) != 0:
             return "the report script failed"
-        rebuilt = sorted(Path(tmp).glob("*.md"))
+        rebuilt = sorted(Path(tmp).rglob("*.md"))
         if not rebuilt:
             return "the report scripts wrote no markdown"
         for path in rebuilt:
-            committed = RESULTS / path.name
+            committed = RESULTS / path.relative_to(tmp)
             if not committed.is_file():
-                return f"no committed report {path.name}"
+                return f"no committed report {path.relative_to(tmp)}"
             lines = path.read_text().splitlines()
             diff = list(difflib.unified_diff(committed.read_text().splitlines(), lines, lineterm="", n=0))[2:]
             changed = [line for line in diff if not line.startswith("@@")]
             if changed:
-                return f"{path.name} differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}"
+                name = path.relative_to(tmp)
+                return f"{name} differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}"
     return ""
 
 
@@ -148,7 +196,11 @@ def check_reports(names: list[str]) -> int:
         failures += bool(problem)
         print(f"{name}: {problem or 'equals its rebuild'}")
     print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
-    return 1 if failures else 0
+    quotes = misquotes()
+    for problem in quotes:
+        print(problem)
+    print(f"README and docs: {'every quoted headline equals its report' if not quotes else f'{len(quotes)} misquote(s)'}")
+    return 1 if failures or quotes else 0
 
 
 def main(argv: list[str] | None = None) -> int:

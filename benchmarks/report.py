@@ -30,6 +30,7 @@ from sb3_pgx.plotting import fmt_steps, plot_learning_curves
 matplotlib.use("Agg")  # before pyplot is imported (in plot_env): no display needed
 
 BENCHMARKS_DIR = Path(__file__).resolve().parent
+SNIPPETS = "snippets"  # <out>/snippets/<name>.md: the report's headline, for the README and the docs
 
 #: Return thresholds for the "steps to threshold" column, used when ``--threshold`` does not give one.
 #: Classic control and Box2D: Gymnasium's own ``reward_threshold`` ("solved"), except Pendulum-v1 which has none
@@ -454,6 +455,27 @@ def render_markdown(
 # ---------------------------------------------------------------------------------------------------------------------
 
 
+def headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
+    """One line for the README and the docs: each ``variants``' final return against the reference's on every env,
+    their ratio and the probability of improvement with its 95% CI (all variants but the reference by default)."""
+    parts = []
+    for env, summaries in table.items():
+        ref = summaries.get(reference)
+        for algo, summary in summaries.items():
+            if algo == reference or (variants and algo not in variants) or ref is None or not summary.runs or not ref.runs:
+                continue
+            budgets = sorted({int(run.record["n_timesteps"]) for run in summary.runs if run.record.get("n_timesteps")})
+            steps = "/".join(fmt_steps(budget) for budget in budgets)
+            improvement = stats.probability_of_improvement(summary.finals(), ref.finals()).format(2)
+            speed = fmt_ratio(summary.steps_per_cpu_second(), ref.steps_per_cpu_second())
+            parts.append(
+                f"{env}, {steps} steps: `{algo}` {fmt_mean_std(summary.finals())} vs `{reference}`'s "
+                f"{fmt_mean_std(ref.finals())} ({fmt_return_vs(summary.finals(), ref.finals())}; "
+                f"P(better) {improvement}; steps per CPU-second {speed}; {len(summary.runs)} vs {len(ref.runs)} seeds)"
+            )
+    return "; ".join(parts) if parts else "no complete runs of the reference and another variant yet"
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description="Markdown table + learning-curve PNGs for a study's run records.")
     parser.add_argument("--name", required=True, help="grid name (as given to run.py)")
@@ -464,6 +486,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "--logs", type=Path, help="first record the finished runs of <LOGS>/<name>/ (a grid run.py wrote) into --records"
     )
     parser.add_argument("--out", type=Path, default=BENCHMARKS_DIR / "results")
+    parser.add_argument("--headline", nargs="*", default=[], help="variants of the headline snippet (default: all)")
     return parser.parse_args(argv)
 
 
@@ -487,6 +510,9 @@ def main(argv: list[str] | None = None) -> int:
     markdown_path = args.out / f"{args.name}.md"
     folder = args.records / args.name
     markdown_path.write_text(render_markdown(args.name, folder, invocations, runs, table, thresholds, plots, args.reference))
+    snippet = args.out / SNIPPETS / f"{args.name}.md"
+    snippet.parent.mkdir(exist_ok=True)
+    snippet.write_text(headline(table, args.reference, args.headline) + "\n")
     n_complete = sum(run.complete for run in runs)
     print(f"{markdown_path}: {n_complete}/{len(runs)} complete runs, {len(plots)} plot(s) in {args.out}")
     return 0

@@ -41,6 +41,7 @@ from typing import IO, Any
 
 import grid
 from grid import RunSpec
+from ray_backend import RayRun
 
 DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
 #: Seconds given to an interrupted training subprocess to exit after SIGTERM before SIGKILL.
@@ -58,12 +59,14 @@ class ActiveRun:
     spec: RunSpec
     folder: Path
     command: list[str]
-    process: subprocess.Popen
+    process: subprocess.Popen | RayRun
     log: IO[bytes]
     started_at: str
     started: float = field(default_factory=time.monotonic)
     cpu_seconds: float | None = None  # set when the subprocess is reaped (see reap)
     load_samples: list[float] = field(default_factory=list)  # 1-minute load averages sampled while it ran
+    trained_timesteps: int | None = None  # of a Ray task (its model stays on the node); else read from the model
+    cpu_count: int | None = None  # of the node a Ray task ran on; else this machine's
 
 
 def now_iso() -> str:
@@ -141,6 +144,15 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         action="store_true",
         help="allow --jobs x --threads above the CPU count (CPU-time ratios measured so are unreliable)",
     )
+    parser.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local: subprocesses on this machine; ray: one Ray task per run, --threads CPUs each (needs `ray`)",
+    )
+    parser.add_argument(
+        "--ray-address", default=None, help="a running Ray cluster (default: start a local one with --jobs CPUs)"
+    )
     parser.add_argument("--logs", type=Path, default=DEFAULT_LOGS)
     parser.add_argument(
         "--records",
@@ -153,7 +165,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     args = parser.parse_args(own)
     if args.jobs < 1:
         parser.error("--jobs must be >= 1")
-    problem = oversubscription(args.jobs, args.threads, usable_cpus())
+    problem = oversubscription(args.jobs, args.threads, usable_cpus()) if args.ray_address is None else ""
     if problem and not (args.oversubscribe or args.dry_run):
         parser.error(f"{problem}; lower --jobs or --threads, or pass --oversubscribe")
     try:
@@ -258,6 +270,9 @@ def start_run(spec: RunSpec, args: argparse.Namespace, extra: list[str]) -> Acti
     started_at = now_iso()
     grid.write_json(folder / grid.RUN_FILE, run_record(spec, command, started_at, args, extra))
     log_file = (folder / grid.LOG_FILE).open("wb")
+    if args.backend == "ray":
+        ray_run = RayRun.submit(command, folder, log_file, child_environment(args.threads), args.threads)
+        return ActiveRun(spec=spec, folder=folder, command=command, process=ray_run, log=log_file, started_at=started_at)
     process = subprocess.Popen(
         command,
         stdout=log_file,
@@ -315,6 +330,12 @@ def reap(active: ActiveRun) -> bool:
     before = children_cpu_seconds()
     if active.process.poll() is None:
         return False
+    if isinstance(active.process, RayRun):  # measured on the node that ran it
+        result = active.process.result
+        active.cpu_seconds = result.get("cpu_seconds")
+        active.load_samples = result.get("load_samples") or active.load_samples
+        active.trained_timesteps, active.cpu_count = result.get("trained_timesteps"), result.get("cpu_count")
+        return True
     active.cpu_seconds = children_cpu_seconds() - before
     return True
 
@@ -329,7 +350,7 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     requested = args.budget.get(active.spec.env, args.n_timesteps)
     n_timesteps = requested if requested is not None else _as_int(config.get("n_timesteps"))
     n_envs = _as_int(config.get("n_envs", 1))
-    trained = grid.trained_timesteps(exp_dir)
+    trained = active.trained_timesteps if isinstance(active.process, RayRun) else grid.trained_timesteps(exp_dir)
     timesteps, returns = grid.load_evaluations(exp_dir)
     problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
     problem = "interrupted" if interrupted else problem
@@ -349,7 +370,8 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
         "final_eval_return": float(returns[-1]) if len(returns) else None,
         "hyperparams_file": zoo_args.get("conf_file"),
         "experiment_dir": str(exp_dir) if exp_dir else None,
-        "cpu_count": usable_cpus(),
+        "cpu_count": active.cpu_count or usable_cpus(),
+        "backend": args.backend,
         "load_average": load_summary(active.load_samples),
         "finished_at": now_iso(),
     }
@@ -375,8 +397,11 @@ def _as_int(value: Any) -> int | None:
         return None
 
 
-def stop_process(process: subprocess.Popen) -> int:
-    """SIGTERM the subprocess' process group (it is a session leader), SIGKILL it if it does not exit in time."""
+def stop_process(process: subprocess.Popen | RayRun) -> int:
+    """SIGTERM the subprocess' process group (it is a session leader), SIGKILL it if it does not exit in time; cancel
+    a Ray task."""
+    if isinstance(process, RayRun):
+        return process.stop()
     for sig, timeout in ((signal.SIGTERM, KILL_GRACE), (signal.SIGKILL, None)):
         if process.poll() is not None:
             break
@@ -444,7 +469,8 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
         if finished is None:
             pending.append(spec)
         elif changed := settings_changed(finished, spec, args, extra):
-            log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {folder} to rerun it")
+            where = folder if grid.run_status(folder) == "done" else args.records / args.name / f"{spec.run_id}.json"
+            log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {where} to rerun it")
     return pending
 
 
@@ -552,6 +578,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.n_timesteps is not None and 0 < args.n_timesteps < args.eval_freq:
         log(f"warning: --eval-freq {args.eval_freq} > --n-timesteps {args.n_timesteps}: there will be no evaluation")
+    if args.backend == "ray":
+        try:
+            import ray_backend
+
+            ray_backend.start(args.ray_address, cpus=args.jobs * max(args.threads, 1))
+        except ImportError:
+            print("run.py: error: --backend ray needs Ray: pip install 'sb3-pgx[bench]' (or ray)", file=sys.stderr)
+            return 2
     record_invocation(argv, specs, args, extra)
     signal.signal(signal.SIGTERM, _raise_keyboard_interrupt)  # `kill <runner>` stops the runs cleanly too
     return run_grid(specs, args, extra)

@@ -17,6 +17,7 @@ A study file names what is compared and how::
     report: comparison            # benchmarks/report.py (the default)
     references:                   # numbers from elsewhere that a report shows beside ours, each with its source
       paper: {source: "Authors, Title (year), Table 1", ...}
+    headline: [ppg]               # the variants of the report's one-line headline (default: all but the reference)
 
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
 string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
@@ -37,7 +38,19 @@ from grid import RunSpec
 BENCHMARKS = Path(__file__).resolve().parent
 REPO = BENCHMARKS.parent
 STUDIES = BENCHMARKS / "studies"
-KEYS = {"title", "variants", "envs", "seeds", "budget", "evaluation", "reference", "thresholds", "report", "references"}
+KEYS = {
+    "title",
+    "variants",
+    "envs",
+    "seeds",
+    "budget",
+    "evaluation",
+    "reference",
+    "thresholds",
+    "report",
+    "references",
+    "headline",
+}
 VARIANT_KEYS = {"algo", "hyperparams", "overrides", "env_overrides", "envs"}
 
 
@@ -77,6 +90,7 @@ class Study:
     reports: tuple[str | dict[str, Any], ...]  # "comparison" or {script, args}; empty when reported in another study
     reported_in: str | None = None  # the study whose report shows this study's runs
     references: dict[str, Any] = field(default_factory=dict)
+    headline: tuple[str, ...] = ()  # the variants the headline snippet compares with the reference (default: all)
 
     def run_specs(self) -> list[RunSpec]:
         """Every run of the study (variant label, env, seed)."""
@@ -127,6 +141,8 @@ class Study:
                 args = ["--name", self.name, "--reference", self.reference or self.variants[0].label]
                 if self.thresholds:
                     args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
+                if self.headline:
+                    args += ["--headline", *self.headline]
                 scripts.append(("report.py", args))
             else:
                 assert isinstance(report, dict)
@@ -292,6 +308,12 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
     )
     _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
     reports, reported_in = _reports(data.get("report", "comparison"), where, study_names(folder))
+    headline = data.get("headline") or []
+    _require(
+        isinstance(headline, list) and all(label in labels for label in headline),
+        where,
+        f"'headline' is a list of variants ({labels})",
+    )
     return Study(
         name=name,
         title=str(data["title"]),
@@ -306,6 +328,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         reports=reports,
         reported_in=reported_in,
         references=_references(data.get("references"), where),
+        headline=tuple(headline),
     )
 
 

@@ -709,3 +709,24 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     (records_dir / "g" / "a_E2_s2.json").unlink()  # E2 has 2 runs of a now: no average over envs
     assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
     assert "| a | unequal |" in (tmp_path / "g.md").read_text()
+
+
+@pytest.mark.slow
+def test_runner_runs_cells_as_ray_tasks(tmp_path: Path) -> None:
+    """--backend ray on a local single-node Ray instance with 2 CPUs: each run is a Ray task, its small files come
+    back to the run folder, and its record (CPU seconds measured on the node, its load) is made as for a local run."""
+    logs = tmp_path / "logs"
+    args = ["--name", "tiny", "--algos", "ppo", "--envs", "CartPole-v1", "--seeds", "0", "1", "--logs", str(logs)]
+    args += ["--n-timesteps", "1024", "--eval-freq", "512", "--eval-episodes", "2", "--jobs", "2", "--backend", "ray"]
+    output = run_script("run.py", *args).stdout
+    assert "2 done, 0 failed" in output
+    for seed in (0, 1):
+        folder = logs / "tiny" / f"ppo_CartPole-v1_s{seed}"
+        done = json.loads((folder / "done.json").read_text())
+        assert (done["status"], done["backend"], done["trained_timesteps"]) == ("done", "ray", 1024)
+        assert 0 < done["cpu_seconds"] < 4 * done["wall_seconds"] and done["load_average"]["samples"] >= 2
+        assert "Loading hyperparameters from" in benchmark_module("grid").read_log(folder)
+        assert not list(folder.rglob("*.zip")) and not list(folder.rglob("*.monitor.csv"))  # left on the node
+    records = benchmark_module("records")
+    [record, _] = [json.loads(path.read_text()) for path in records.collect("tiny", logs, tmp_path / "records")]
+    assert record["train_source"] == "progress.csv" and record["evaluations"]["timesteps"] == [512, 1024]
