@@ -191,6 +191,9 @@ def check_reports(names: list[str]) -> int:
         if is_archived(name):
             print(f"{name}: not rebuildable, its raw logs were lost (report in benchmarks/results/archive/{name}.md)")
             continue
+        if not recorded_runs(load_study(name)) and not (RESULTS / f"{name}.md").is_file():
+            print(f"{name}: no runs recorded yet, no report")
+            continue
         problem = check_report(name)
         checked += 1
         failures += bool(problem)
@@ -213,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     run_parser.add_argument("--threads", type=int, default=1, help="torch threads per run (default 1)")
     run_parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     run_parser.add_argument("--oversubscribe", action="store_true", help="allow more threads than CPUs")
+    run_parser.add_argument("--backend", choices=("local", "ray"), default="local", help="where runs train (default local)")
+    run_parser.add_argument("--ray-address", help="a running Ray cluster (with --backend ray; default: a local one)")
     report_parser = commands.add_parser("report", help="build a study's report from its finished runs")
     report_parser.add_argument("study", nargs="?", help="the study (or --all)")
     report_parser.add_argument("--all", action="store_true", help="every study")
@@ -225,6 +230,7 @@ def main(argv: list[str] | None = None) -> int:
             return list_studies()
         if args.command == "run":
             flags = [flag for flag, on in (("--dry-run", args.dry_run), ("--oversubscribe", args.oversubscribe)) if on]
+            flags += ["--backend", args.backend] + (["--ray-address", args.ray_address] if args.ray_address else [])
             return run_study(args.study, args.jobs, args.threads, flags)
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:

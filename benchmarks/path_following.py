@@ -1,7 +1,7 @@
 """Path-following benchmark, evaluation half: learned path followers against the classical controllers on fixed paths.
 
-    python -m benchmarks run path_following       # trains 3 seeds of DDPG, PPO and PPG on both envs
-    python benchmarks/path_following.py --logs benchmarks/logs/path_following --out benchmarks/results
+    python -m benchmarks run path_following_training   # trains 3 seeds of DDPG, PPO and PPG on both envs
+    python benchmarks/path_following.py --out benchmarks/results
 
 Every finished run of the grid (its final model, ``<env>.zip``) and the classical controllers drive the same
 ``--n-paths`` paths: episode ``i`` is reset with seed ``--first-seed + i`` on every env, which gives the same path and
@@ -76,7 +76,7 @@ def row(name: str, summaries: list[dict[str, float]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--logs", type=Path, default=Path("benchmarks/logs/path_following"))
+    parser.add_argument("--logs", type=Path, default=Path("benchmarks/logs/path_following_training"))
     parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     parser.add_argument("--n-paths", type=int, default=100)
     parser.add_argument("--first-seed", type=int, default=100_000)
@@ -135,7 +135,8 @@ def write_report(args: argparse.Namespace, runs: list[dict[str, Any]], summaries
         f"- {args.n_paths} fixed evaluation paths: reset seeds {args.first_seed}..{args.first_seed + args.n_paths - 1}"
         " (the same path and start pose on every env; never a training reset).",
         "- Learned agents: final model of each training seed, deterministic actions, bundled hyperparameters "
-        "(`hyperparams/{ddpg,ppo,ppg}.yml`), trained by `python -m benchmarks run path_following`; mean ± std over seeds.",
+        "(`hyperparams/{ddpg,ppo,ppg}.yml`), trained by `python -m benchmarks run path_following_training`; "
+        "mean ± std over seeds.",
         "- Budgets: " + ", ".join(f"{a} on {e}: {n:,} steps" for a, e, n in budgets) + ".",
         "- Completion: the robot reached the end of the path (no stray beyond the bound, no time-out). Cross-track "
         "error e: distance to the path per step; `max e` is the largest over all paths (mean over seeds of each "

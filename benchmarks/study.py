@@ -150,9 +150,10 @@ class Study:
         return scripts
 
     def record_problems(self, record: dict[str, Any]) -> list[str]:
-        """Why a run record is not a run of this study ([] when it is): its run, zoo algorithm, overrides, budget and
-        evaluation must be the study's, and its hyperparameter file the variant's (or, for a renamed file, the
-        configuration it trained with must be the one the variant's file gives)."""
+        """Why a run record is not a run of this study ([] when it is): its run, zoo algorithm, budget and evaluation
+        must be the study's, and it must have trained with the variant's file and overrides, or, where the variant
+        names its file, with the configuration that file and the overrides give today (a renamed file, or a setting
+        that moved from the file into the overrides)."""
         spec = RunSpec(str(record["algo"]), str(record["env"]), int(record["seed"]))
         where = f"record {record.get('run_id', spec.run_id)}"
         if spec not in self.run_specs():
@@ -161,18 +162,16 @@ class Study:
         budget = self.budget.get(env) if isinstance(self.budget, dict) else self.budget
         expected = {
             "zoo algorithm": (record.get("zoo_algo"), variant.algo),
-            "overrides": (record.get("params"), [f"{k}:{v}" for k, v in variant.overrides_for(env).items()]),
             "evaluation": ((record.get("eval_freq"), record.get("eval_episodes")), (self.eval_freq, self.eval_episodes)),
         }
         if budget is not None:
             expected["budget"] = (record.get("n_timesteps"), budget)
-        problems = [f"{where}: {what} {got!r}, the study's {want!r}" for what, (got, want) in expected.items() if got != want]
-        if record.get("hyperparams_file") != variant.hyperparams and variant.hyperparams is not None:
-            wanted = expected_config(variant, env)
-            if wanted != record.get("config"):
-                trained_from = record.get("hyperparams_file")
-                problems.append(f"{where}: trained from {trained_from}, not the study's {variant.hyperparams}")
-        return problems
+        same_config = variant.hyperparams is not None and expected_config(variant, env) == record.get("config")
+        if not same_config:
+            expected["overrides"] = (record.get("params"), [f"{k}:{v}" for k, v in variant.overrides_for(env).items()])
+            if variant.hyperparams is not None:
+                expected["hyperparameter file"] = (record.get("hyperparams_file"), variant.hyperparams)
+        return [f"{where}: {what} {got!r}, the study's {want!r}" for what, (got, want) in expected.items() if got != want]
 
 
 def expected_config(variant: Variant, env: str) -> dict[str, Any]:

@@ -1,7 +1,7 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.NPG (key: npg), truncated natural policy gradient.
 # Rollout and critic settings follow rl-zoo3's TRPO entries for the same task (so NPG and TRPO see the same
 # data). target_kl is NPG's own: it is the KL summed over action dimensions (the paper's quantity), and the
-# step is always taken (no line search), so it is set per task; see benchmarks/results/npg_vpg_trpo.md.
+# step is always taken (no line search), so it is set per task; see benchmarks/results/archive/npg_vpg_trpo.md.
 # reject_bad_steps=True (rllab's TNPG rule, not set here) took Hopper-v5 from 0.71x to 1.01x TRPO's final return at
 # 500k steps (3 seeds; benchmarks/results/npg_hopper.md); it was not checked on the other tasks.
 

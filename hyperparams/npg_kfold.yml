@@ -1,8 +1,8 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldNPG (key: npg_kfold).
 # Our hyperparams/npg.yml entries plus the K-fold keywords; the MuJoCo -v5 entries are the K-fold paper's TNPG setting instead (below).
 # Tuning of the K-fold keywords: per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
-# the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
-# (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
+# the entry's budget (the kfold_check study, benchmarks/studies/kfold_check.yml), ranked by mean - std of each run's
+# last-3-evaluation mean (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six tasks (the MuJoCo ones from the K-fold table grid, Method 2 only; see below).
 #   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
 # CartPole-v1: Method 2 with K = 4 500.0 +- 0.0, above K = 1 466.2 +- 47.8 (mean - std 418.5); Method 2 K = 2
@@ -56,10 +56,11 @@ LunarLander-v3:
   n_baseline_epochs: 10
 # MuJoCo tasks: the K-fold paper's TNPG setting (benchmarks/conf/kfold/npg_paper.yml: 5,000 steps per iteration from 8 envs,
 #   policy 100-50 tanh, 32-32 Adam critics, Monte-Carlo returns, KL 0.01 per step), whose K sweep is the K-fold table
-#   grid (benchmarks/kfold.sh, 3 seeds x 1M steps; kfold_pick.py --name ... kfold:npg). Not npg.yml's entries: their
-#   2 x 1,024 steps per rollout hold 2-3 trajectory pieces late in training, too few for K = 4 folds by trajectory.
+#   grid (the kfold study, benchmarks/studies/kfold.yml, 3 seeds x 1M steps; kfold_pick.py --name ... kfold:npg).
+#   Not npg.yml's entries: their 2 x 1,024 steps per rollout hold 2-3 trajectory pieces late in training, too few for
+#   K = 4 folds by trajectory.
 #   At 1M steps, Hopper's K = 1 run of this setting reached 1760.0 +- 254.0 (last 3 evaluations), npg.yml's entry at
-#   500k 1680.7 +- 307.3 (benchmarks/results/npg_vpg_trpo.md).
+#   500k 1680.7 +- 307.3 (benchmarks/results/archive/npg_vpg_trpo.md).
 # Hopper-v5: Method 2 with K = 4 2926.5 +- 300.8 (mean - std 2625.7), above K = 1 1760.0 +- 254.0 (1506.1); K = 2
 #   2535.8 +- 522.2. CPU time 1.61x K = 1's.
 Hopper-v5:

@@ -2,9 +2,9 @@
 # Rollout settings follow rl-zoo3's tuned PPO entries for the same task (so PPG and PPO see the same data);
 # the PPG-specific knobs (N_pi, E_pi, E_V, E_aux, beta_clone) were chosen by short runs, see benchmarks/results/.
 
-# CartPole-v1: the best trial of a 30-trial, 2-worker Optuna study (benchmarks/results/tuning_ppg_cartpole.md); over 3
-# seeds at 100k steps it ends at 500.0 +/- 0 and reaches 475 at 13.3k steps, against 495.7 +/- 6.1 and 15k for the
-# previous entry (rl-zoo3's PPO rollouts), at 0.65x the steps/s (256-256 networks).
+# CartPole-v1: the best trial of a 30-trial, 2-worker Optuna study (benchmarks/results/archive/tuning_ppg_cartpole.md);
+# over 3 seeds at 100k steps it ends at 500.0 +/- 0 and reaches 475 at 13.3k steps, against 495.7 +/- 6.1 and 15k for
+# the previous entry (rl-zoo3's PPO rollouts), at 0.65x the steps/s (256-256 networks).
 CartPole-v1:
   n_envs: 8
   n_timesteps: !!float 1e5

@@ -1,14 +1,14 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldPPO (key: ppo_kfold).
 # rl-zoo3's tuned PPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus the K-fold keywords.
 # Tuning of the K-fold keywords: per task, K = 1 / 2 / 4 with Method 2 (and K = 2 with Method 1 on
-# CartPole-v1 and Pendulum-v1), 3 seeds at the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of
-# each run's last-3-evaluation mean
+# CartPole-v1 and Pendulum-v1), 3 seeds at the entry's budget (the kfold_check study,
+# benchmarks/studies/kfold_check.yml), ranked by mean - std of each run's last-3-evaluation mean
 # (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   Tuned: all six (CartPole-v1, Pendulum-v1, LunarLander-v3, Hopper-v5, Walker2d-v5, HalfCheetah-v5).
 #   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
-# MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (benchmarks/kfold.sh, grid kfold_ppo,
-#   1M steps, 3 seeds, 8 envs x 64 steps: the zoo entry's 512 steps per update in 8 trajectory pieces; the tuned entries
-#   take n_envs 8 and n_steps 64 with it).
+# MuJoCo tasks: K = 1 / 2 / 4 with Method 2 from the K-fold benchmark's PPO grid (the kfold_ppo study,
+#   benchmarks/studies/kfold_ppo.yml, 1M steps, 3 seeds, 8 envs x 64 steps: the zoo entry's 512 steps per update in 8
+#   trajectory pieces; the tuned entries take n_envs 8 and n_steps 64 with it).
 # CartPole-v1: with the K-fold paper's 32-32 critic (10 epochs) every K > 1 was below K = 1 (500.0 +- 0.0): K = 2 428.8 +- 52.6,
 #   K = 4 302.6 +- 136.3, Method 1 K = 2 385.8 +- 16.3. With the policy's 64-64 value architecture and 20 epochs
 #   (grid kfold_check_critic) K = 2 and K = 4 reach 500.0 +- 0.0 like K = 1; K = 2 is the cheaper (CPU time 1.6x K = 1, K = 4 2.7x).

@@ -2,7 +2,8 @@
 # Classic control and LunarLander: rl-zoo3's tuned PPO entries for the same task (schedules on clip_range dropped)
 # with d_targ = 0.01, the PPO paper's best of 0.003/0.01/0.03.
 # MuJoCo: the PPO paper's settings (Schulman et al. 2017, Table 3; SB3's PPO defaults) with the kl_target that did best
-# per task in our benchmark (benchmarks/kl_penalty.sh, 3 seeds x 500k steps, benchmarks/results/kl_penalty.md):
+# per task in our benchmark (the kl_penalty study, benchmarks/studies/kl_penalty.yml, 3 seeds x 500k steps;
+# report benchmarks/results/archive/kl_penalty.md):
 # Hopper 0.003, Walker2d 0.03, HalfCheetah 0.03 (which stays behind PPO's clipping on HalfCheetah).
 CartPole-v1:
   n_envs: 8

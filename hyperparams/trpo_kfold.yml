@@ -1,14 +1,13 @@
 # rl-zoo3-format hyperparameters for sb3_pgx.KFoldTRPO (key: trpo_kfold).
 # rl-zoo3's TRPO entries (MuJoCo -v5 from -v4 where the zoo has no v5 entry) plus the K-fold keywords.
 # Tuning of the K-fold keywords: per task, K = 1 / 2 / 4 with Method 2 and K = 2 with Method 1, 3 seeds at
-# the entry's budget (benchmarks/kfold_check.sh), ranked by mean - std of each run's last-3-evaluation mean
-# (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
+# the entry's budget (the kfold_check study, benchmarks/studies/kfold_check.yml), ranked by mean - std of each run's
+# last-3-evaluation mean (benchmarks/kfold_pick.py -> benchmarks/results/kfold_tuning.md); the pick is the best K > 1.
 #   All six tuned. The MuJoCo entries sample each update's 2,048 steps from 8 envs x 256 steps instead of the zoo's
 #   2 x 1,024: with episodes of up to 1,000 steps, 2 x 1,024 steps can hold as few as 2-4 trajectory pieces, too few
-#   to fold by trajectory; 8 envs give at least 8 for every K. Their grid (benchmarks/logs/kfold_check_mujoco, GRID=
-#   kfold_check_mujoco EXTRA="n_envs:8 n_steps:256" VARIANTS="k1 m2_k2 m2_k4" ALGOS=trpo ENVS="Hopper-v5 Walker2d-v5
-#   HalfCheetah-v5" SEEDS="0 1 2" JOBS=2 bash benchmarks/kfold_check.sh) ran K = 1 with the same sampling and Method 2
-#   only. Fold fallback 0% in all of its runs.
+#   to fold by trajectory; 8 envs give at least 8 for every K. Their grid (the kfold_check_mujoco study,
+#   benchmarks/studies/kfold_check_mujoco.yml: python -m benchmarks run kfold_check_mujoco) ran K = 1 with the same
+#   sampling and Method 2 only. Fold fallback 0% in all of its runs.
 #   Method 1 runs were rerun after the fix of its optimiser state (each fold now starts from the same Adam state).
 # CartPole-v1: Method 1 with K = 2 487.1 +- 9.1 (mean - std 478.0), above K = 1 453.3 +- 24.8 (428.5); Method 2
 #   K = 2 438.2 +- 87.4, K = 4 469.9 +- 25.7. CPU time 1.4x K = 1's (first Method 1 runs; the reruns shared

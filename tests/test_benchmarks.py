@@ -515,12 +515,17 @@ def test_a_record_that_is_not_the_studys_run_is_named() -> None:
     assert kfold.record_problems(record) == []  # trained from the file's earlier name, with the same configuration
     where = f"record {record['run_id']}"
     assert kfold.record_problems({**record, "n_timesteps": 5}) == [f"{where}: budget 5, the study's 1000000"]
-    assert kfold.record_problems({**record, "params": ["n_folds:4"]})[0].startswith(f"{where}: overrides ['n_folds:4']")
     assert kfold.record_problems({**record, "seed": 7}) == [f"record {record['run_id']}: not one of the study's runs"]
-    changed = {**record, "config": {**record["config"], "gamma": 0.5}}
-    assert kfold.record_problems(changed) == [
-        f"{where}: trained from benchmarks/conf/kfold/npg_seed.yml, not the study's benchmarks/conf/kfold/npg_paper.yml"
+    # another configuration: then the file and the overrides must be the study's, and here neither is
+    other = {**record, "config": {**record["config"], "n_folds": 4}, "params": ["n_folds:4"]}
+    assert kfold.record_problems(other) == [
+        f"{where}: overrides ['n_folds:4'], the study's ['n_folds:2', \"fold_aggregation:'gradient'\"]",
+        f"{where}: hyperparameter file 'benchmarks/conf/kfold/npg_seed.yml', "
+        "the study's 'benchmarks/conf/kfold/npg_paper.yml'",
     ]
+    # a setting that moved from the file into the study's overrides: the configuration decides
+    ppo = next(r for r in records.load(records.RECORDS, "kfold")[0] if r["algo"] == "ppo_m2_k2")
+    assert "n_steps:512" not in ppo["params"] and ppo["config"]["n_steps"] == 512 and kfold.record_problems(ppo) == []
 
 
 def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> None:

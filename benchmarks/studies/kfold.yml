@@ -1,6 +1,7 @@
 # The K-fold baseline paper's three tables (Kota, Mishra, Srinivasa et al., "A K-Fold Method for Baseline
 # Estimation in Policy Gradient Algorithms", arXiv 1701.00867): TRPO Method 1 and Method 2 with 50,000 steps per
-# iteration, TNPG Method 2 with 5,000, K = 1 / 2 / 4; and KFoldPPO with 8 envs x 512 steps (not in the paper).
+# iteration, TNPG Method 2 with 5,000, K = 1 / 2 / 4; and KFoldPPO with 8 envs x 512 steps (not in the paper; the
+# bundled entries now take 8 x 64, which the kfold_ppo study runs).
 # K = 1 is the same run for both TRPO tables. The tables also show the runs of the studies reported in this one
 # (kfold_npg_rllab, kfold_ppo, kfold_ppo_critic).
 title: K-fold baselines, the paper's tables rebuilt (TRPO, TNPG and KFoldPPO, K = 1, 2, 4)
@@ -13,9 +14,9 @@ variants:
   npg_k1: {algo: npg_kfold, hyperparams: benchmarks/conf/kfold/npg_paper.yml, overrides: {n_folds: 1, fold_aggregation: "'gradient'"}}
   npg_m2_k2: {algo: npg_kfold, hyperparams: benchmarks/conf/kfold/npg_paper.yml, overrides: {n_folds: 2, fold_aggregation: "'gradient'"}}
   npg_m2_k4: {algo: npg_kfold, hyperparams: benchmarks/conf/kfold/npg_paper.yml, overrides: {n_folds: 4, fold_aggregation: "'gradient'"}}
-  ppo_k1: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 1, fold_aggregation: "'gradient'", n_envs: 8}}
-  ppo_m2_k2: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 2, fold_aggregation: "'gradient'", n_envs: 8}}
-  ppo_m2_k4: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 4, fold_aggregation: "'gradient'", n_envs: 8}}
+  ppo_k1: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 1, fold_aggregation: "'gradient'", n_envs: 8, n_steps: 512}}
+  ppo_m2_k2: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 2, fold_aggregation: "'gradient'", n_envs: 8, n_steps: 512}}
+  ppo_m2_k4: {algo: ppo_kfold, hyperparams: hyperparams/ppo_kfold.yml, overrides: {n_folds: 4, fold_aggregation: "'gradient'", n_envs: 8, n_steps: 512}}
 envs: [Walker2d-v5, Hopper-v5, HalfCheetah-v5]
 seeds: [0, 1, 2]
 budget: 1000000
