@@ -133,15 +133,15 @@ class AlgoSummary:
 # Loading
 
 
-def parse_thresholds(items: Iterable[str]) -> dict[str, float]:
-    """``["LunarLander-v3=200", ...]`` -> ``{"LunarLander-v3": 200.0}``."""
-    thresholds = {}
+def parse_env_values(items: Iterable[str], flag: str = "--threshold") -> dict[str, float]:
+    """``["LunarLander-v3=200", ...]`` -> ``{"LunarLander-v3": 200.0}`` (the values of option ``flag``)."""
+    values = {}
     for item in items:
         env, sep, value = item.rpartition("=")
         if not sep or not env:
-            raise SystemExit(f"--threshold expects ENV=VALUE, got {item!r}")
-        thresholds[env] = float(value)
-    return thresholds
+            raise SystemExit(f"{flag} expects ENV=VALUE, got {item!r}")
+        values[env] = float(value)
+    return values
 
 
 def threshold_for(env: str, overrides: dict[str, float]) -> tuple[float | None, str]:
@@ -372,34 +372,55 @@ def uncertainty_table(summaries: dict[str, AlgoSummary], reference: str) -> list
     return lines
 
 
-def across_envs(table: dict[str, dict[str, AlgoSummary]], reference: str) -> list[str]:
-    """The probability of improvement over ``reference`` averaged over the envs (runs resampled within each env):
-    it needs no score normalisation. Only for algos with the same number of complete runs on every env."""
+def across_envs(
+    table: dict[str, dict[str, AlgoSummary]], reference: str, random_scores: dict[str, float] | None = None
+) -> list[str]:
+    """Across the envs, per algo: the probability of improving on ``reference`` averaged over envs (runs resampled
+    within each env; it needs no normalisation), and, given a random policy's return on every env, the IQM of the
+    final returns normalised to random 0 and the reference's mean 1. Only for algos with the same number of
+    complete runs on every env."""
     if len(table) < 2:
         return []
+    normalise = bool(random_scores) and all(env in (random_scores or {}) for env in table)
     algos = list(dict.fromkeys(algo for summaries in table.values() for algo in summaries))
+    header = f"| algo | runs per env | P(final > {reference}'s) [95% CI] |"
     lines = [
         "## Across envs",
         "",
-        f"Probability that a run improves on a `{reference}` run of the same env, averaged over the "
-        f"{len(table)} envs, with a 95% stratified bootstrap CI (Agarwal et al. 2021):",
+        f"Probability that a run improves on a `{reference}` run of the same env, averaged over the {len(table)} envs,"
+        + (
+            f" and the interquartile mean of final returns normalised per env to 0 for a random policy and 1 for"
+            f" `{reference}`'s mean"
+            if normalise
+            else ""
+        )
+        + ", with 95% stratified bootstrap CIs (Agarwal et al. 2021):",
         "",
-        "| algo | runs per env | P(final > " + reference + "'s) [95% CI] |",
-        "|---|---:|---:|",
+        header + (" normalised IQM [95% CI] |" if normalise else ""),
+        "|---|---:|---:|" + ("---:|" if normalise else ""),
     ]
     for algo in algos:
-        if algo == reference:
+        if algo == reference and not normalise:
             continue
         pairs = [(summaries.get(algo), summaries.get(reference)) for summaries in table.values()]
-        counts = {len(s.runs) for s, _ in pairs if s is not None} | {-1 for s, _ in pairs if s is None}
-        ref_counts = {len(r.runs) for _, r in pairs if r is not None} | {-1 for _, r in pairs if r is None}
+        counts = {len(s.runs) if s is not None else -1 for s, _ in pairs}
+        ref_counts = {len(r.runs) if r is not None else -1 for _, r in pairs}
         if len(counts) != 1 or len(ref_counts) != 1 or min(counts | ref_counts) < 1:
-            lines.append(f"| {algo} | unequal | — (needs the same number of complete runs on every env) |")
+            lines.append(
+                f"| {algo} | unequal | — (needs the same number of complete runs on every env) |"
+                + (" — |" if normalise else "")
+            )
             continue
         scores = np.column_stack([s.finals() for s, _ in pairs])  # type: ignore[union-attr]
         ref_scores = np.column_stack([r.finals() for _, r in pairs])  # type: ignore[union-attr]
-        estimate = stats.probability_of_improvement(scores, ref_scores)
-        lines.append(f"| {algo} | {counts.pop()} | {estimate.format(2)} |")
+        improvement = "(ref)" if algo == reference else stats.probability_of_improvement(scores, ref_scores).format(2)
+        row = f"| {algo} | {counts.pop()} | {improvement} |"
+        if normalise:
+            assert random_scores is not None
+            zero = np.array([random_scores[env] for env in table])
+            normalised = (scores - zero) / (ref_scores.mean(axis=0) - zero)
+            row += f" {stats.iqm(normalised).format(2)} |"
+        lines.append(row)
     return [*lines, ""]
 
 
@@ -431,6 +452,7 @@ def render_markdown(
     thresholds: dict[str, tuple[float | None, str]],
     plots: dict[str, str],
     reference: str,
+    random_scores: dict[str, float] | None = None,
 ) -> str:
     source = grid.relative_to_repo(folder)
     lines = [f"# Benchmark `{name}`", "", f"Report built from the run records in `{source}`.", "", *describe_budget(runs), ""]
@@ -446,7 +468,7 @@ def render_markdown(
             lines += [f"Incomplete runs (not counted): {'; '.join(incomplete)}.", ""]
         if env in plots:
             lines += [f"![{env} learning curves]({plots[env]})", ""]
-    lines += across_envs(table, reference)
+    lines += across_envs(table, reference, random_scores)
     lines += describe_commands(invocations, runs)
     lines.append(NOTES)
     return "\n".join(lines)
@@ -487,6 +509,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     )
     parser.add_argument("--out", type=Path, default=BENCHMARKS_DIR / "results")
     parser.add_argument("--headline", nargs="*", default=[], help="variants of the headline snippet (default: all)")
+    parser.add_argument("--random", nargs="+", default=[], metavar="ENV=VALUE", help="a random policy's return per env")
     return parser.parse_args(argv)
 
 
@@ -499,7 +522,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
     table = summarize(runs, args.reference)
-    overrides = parse_thresholds(args.threshold)
+    overrides = parse_env_values(args.threshold)
     thresholds = {env: threshold_for(env, overrides) for env in table}
     args.out.mkdir(parents=True, exist_ok=True)
     plots = {}
@@ -509,7 +532,9 @@ def main(argv: list[str] | None = None) -> int:
             plots[env] = png
     markdown_path = args.out / f"{args.name}.md"
     folder = args.records / args.name
-    markdown_path.write_text(render_markdown(args.name, folder, invocations, runs, table, thresholds, plots, args.reference))
+    random_scores = parse_env_values(args.random, "--random")
+    markdown = render_markdown(args.name, folder, invocations, runs, table, thresholds, plots, args.reference, random_scores)
+    markdown_path.write_text(markdown)
     snippet = args.out / SNIPPETS / f"{args.name}.md"
     snippet.parent.mkdir(exist_ok=True)
     snippet.write_text(headline(table, args.reference, args.headline) + "\n")

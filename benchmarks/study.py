@@ -18,6 +18,8 @@ A study file names what is compared and how::
     references:                   # numbers from elsewhere that a report shows beside ours, each with its source
       paper: {source: "Authors, Title (year), Table 1", ...}
     headline: [ppg]               # the variants of the report's one-line headline (default: all but the reference)
+    random_scores: {LunarLander-v3: -191.0}   # a random policy's return (benchmarks/random_scores.py): with one
+                                  # for every env, reports aggregate scores normalised to random 0, reference 1
 
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
 string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
@@ -50,6 +52,7 @@ KEYS = {
     "report",
     "references",
     "headline",
+    "random_scores",
 }
 VARIANT_KEYS = {"algo", "hyperparams", "overrides", "env_overrides", "envs"}
 
@@ -91,6 +94,7 @@ class Study:
     reported_in: str | None = None  # the study whose report shows this study's runs
     references: dict[str, Any] = field(default_factory=dict)
     headline: tuple[str, ...] = ()  # the variants the headline snippet compares with the reference (default: all)
+    random_scores: dict[str, float] = field(default_factory=dict)  # env -> a random policy's return (score 0)
 
     def run_specs(self) -> list[RunSpec]:
         """Every run of the study (variant label, env, seed)."""
@@ -143,6 +147,8 @@ class Study:
                     args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
                 if self.headline:
                     args += ["--headline", *self.headline]
+                if self.random_scores:
+                    args += ["--random", *(f"{env}={value:g}" for env, value in self.random_scores.items())]
                 scripts.append(("report.py", args))
             else:
                 assert isinstance(report, dict)
@@ -306,6 +312,11 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in thresholds.items()
     )
     _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
+    random_scores = data.get("random_scores") or {}
+    good_random = isinstance(random_scores, dict) and all(
+        env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in random_scores.items()
+    )
+    _require(good_random, where, "'random_scores' maps some of the study's envs to a random policy's return")
     reports, reported_in = _reports(data.get("report", "comparison"), where, study_names(folder))
     headline = data.get("headline") or []
     _require(
@@ -328,6 +339,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         reported_in=reported_in,
         references=_references(data.get("references"), where),
         headline=tuple(headline),
+        random_scores={str(env): float(value) for env, value in random_scores.items()},
     )
 
 

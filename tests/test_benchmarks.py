@@ -711,6 +711,14 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     assert "| a | 3 | 2.0 [1.0, 3.0] | 2.0 [1.0, 3.0] | 0.67 [" in e1 and "| ref | 3 | 1.5 [" in e1
     across = markdown.split("## Across envs")[1]
     assert "| a | 3 | 0.83 [" in across  # (6/9 + 9/9) / 2
+    assert "normalised IQM" not in across  # no random scores: no normalised scores
+    # with a random policy's return on each env (0 here): scores normalised to random 0 and ref's mean 1, IQM of all
+    # 6: a's (2/3, 4/3, 2; 9, 9, 9) trim to (4/3, 2, 9, 9) -> 5.33; ref's (0, 1/3, 8/3; 1, 1, 1) to 0.83
+    args = ["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]
+    assert report.main([*args, "--random", "E1=0", "E2=0"]) == 0
+    across = (tmp_path / "g.md").read_text().split("## Across envs")[1]
+    assert "| a | 3 | 0.83 [0." in across and " | 5.33 [" in across.split("| a |")[1].splitlines()[0]
+    assert "| ref | 3 | (ref) | 0.83 [" in across
     (records_dir / "g" / "a_E2_s2.json").unlink()  # E2 has 2 runs of a now: no average over envs
     assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
     assert "| a | unequal |" in (tmp_path / "g.md").read_text()

@@ -12,3 +12,4 @@ budget: {HalfCheetah-v5: 500000, LunarLander-v3: 1000000}
 evaluation: {freq: 20000, episodes: 5}
 reference: ppo
 thresholds: {HalfCheetah-v5: 1500, LunarLander-v3: 200}
+random_scores: {HalfCheetah-v5: -277.8, LunarLander-v3: -191.0}  # benchmarks/random_scores.py, 100 episodes

@@ -13,3 +13,4 @@ budget: 500000
 evaluation: {freq: 20000, episodes: 5}
 reference: ppo
 thresholds: {Hopper-v5: 1000, LunarLander-v3: 200}
+random_scores: {Hopper-v5: 17.0, LunarLander-v3: -191.0}  # benchmarks/random_scores.py, 100 episodes
