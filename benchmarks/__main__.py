@@ -28,7 +28,6 @@ from pathlib import Path
 BENCHMARKS = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCHMARKS))  # the scripts import one another (grid, run, report) as top-level modules
 
-import grid  # noqa: E402
 import records  # noqa: E402
 from study import Study, StudyError, load_study, study_names  # noqa: E402
 
@@ -79,11 +78,6 @@ def misquotes() -> list[str]:
             elif match["body"].strip() != snippet.read_text().strip():
                 problems.append(f"{where} differs from its generated headline")
     return problems
-
-
-def done_runs(study: Study, logs: Path = LOGS) -> int:
-    """How many of the study's own runs have finished here (a ``done.json`` in their run folder)."""
-    return sum((grid.run_dir(logs, study.name, spec) / grid.DONE_FILE).is_file() for spec in study.run_specs())
 
 
 def recorded_runs(study: Study) -> int:
@@ -148,7 +142,7 @@ def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
     return status
 
 
-def check_report(name: str) -> str:
+def check_report(name: str, written: set[str] | None = None) -> str:
     """'' if the committed reports of study ``name`` equal their rebuild from the committed records, else why not."""
     study = load_study(name)
     if not recorded_runs(study):
@@ -164,11 +158,17 @@ def check_report(name: str) -> str:
         rebuilt = sorted(Path(tmp).rglob("*.md"))
         if not rebuilt:
             return "the report scripts wrote no markdown"
+        if written is not None:
+            written.update(str(path.relative_to(tmp)) for path in rebuilt)
         for path in rebuilt:
             committed = RESULTS / path.relative_to(tmp)
             if not committed.is_file():
                 return f"no committed report {path.relative_to(tmp)}"
             lines = path.read_text().splitlines()
+            plots = {p.name for p in Path(tmp).glob("*.png")}
+            missing = sorted(plots - {p.name for p in RESULTS.glob("*.png")})
+            if missing:
+                return f"plot {missing[0]} of the rebuild is not committed"
             diff = list(difflib.unified_diff(committed.read_text().splitlines(), lines, lineterm="", n=0))[2:]
             changed = [line for line in diff if not line.startswith("@@")]
             if changed:
@@ -184,6 +184,7 @@ def is_archived(name: str) -> bool:
 
 def check_reports(names: list[str]) -> int:
     failures = checked = 0
+    written: set[str] = set()
     for name in names:
         if load_study(name).reported_in:
             print(f"{name}: reported in {load_study(name).reported_in}")
@@ -194,11 +195,14 @@ def check_reports(names: list[str]) -> int:
         if not recorded_runs(load_study(name)) and not (RESULTS / f"{name}.md").is_file():
             print(f"{name}: no runs recorded yet, no report")
             continue
-        problem = check_report(name)
+        problem = check_report(name, written)
         checked += 1
         failures += bool(problem)
         print(f"{name}: {problem or 'equals its rebuild'}")
     print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
+    others = sorted(p.name for p in RESULTS.glob("*.md") if p.name not in written)
+    if others:
+        print(f"not built from run records (measurement scripts and hand-written analyses): {', '.join(others)}")
     quotes = misquotes()
     for problem in quotes:
         print(problem)
@@ -235,6 +239,8 @@ def main(argv: list[str] | None = None) -> int:
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:
             return check_reports(names)
+        if args.all:  # each report once, of the studies with records
+            names = [n for n in names if not load_study(n).reported_in and recorded_runs(load_study(n))]
         return max(report_study(name) for name in names)
     except StudyError as error:
         print(f"python -m benchmarks: error: {error}", file=sys.stderr)

@@ -22,7 +22,7 @@ import grid
 import gymnasium as gym
 import numpy as np
 import records
-from report import AlgoSummary, RunResult, fmt_mean_std, load_runs, summarize
+from report import SNIPPETS, AlgoSummary, RunResult, fmt_mean_std, load_runs, summarize
 from study import load_study
 
 from sb3_pgx.plotting import plot_learning_curves
@@ -41,6 +41,14 @@ class Table:
     grid: str | None = None  # the grid holding its runs; None: the one named on the command line (kfold)
     tag: str = ""  # tells two tables of the same algorithm and method apart (file names of the curves)
     k1_grid: str | None = None  # the grid of its K = 1 runs when they are another table's (default: grid's)
+
+    @property
+    def short(self) -> str:
+        """The table's name in the report's headline."""
+        names = {"trpo": "TRPO", "npg": "TNPG", "ppo": "KFoldPPO"}
+        method = {"m1": "Method 1", "m2": "Method 2"}[self.method]
+        tag = {"rllab": ", rllab's step rule", "critic": ", value-head critics", "8x512": ", 8 x 512 steps"}.get(self.tag, "")
+        return f"{names[self.algo]} {method}{tag}"
 
     @property
     def key(self) -> str:
@@ -187,8 +195,36 @@ def step_size_note(by_env: dict[str, dict[str, AlgoSummary]]) -> str:
     )
 
 
-def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int, int]]) -> str:
-    """Plain statement of the paper's claim (K > 1 raises mean − std) on our numbers, with the K and seeds used."""
+@dataclass(frozen=True)
+class Verdict:
+    """The paper's claim (K > 1 raises mean − std) judged on our numbers: on how many tasks it held, and how."""
+
+    better: int
+    judged: int
+    provisional: bool  # fewer than 3 seeds in some cells
+    findings: tuple[str, ...]
+
+    def text(self) -> str:
+        if not self.judged:
+            return f"Not enough runs yet to judge the claim (a cell needs >= {MIN_SEEDS} seeds)."
+        return (
+            ("Provisional (fewer than 3 seeds in some cells): " if self.provisional else "")
+            + f"mean − std higher with K > 1 than with K = 1 on {self.better} of {self.judged} tasks measured. "
+            + "; ".join(self.findings)
+            + "."
+        )
+
+    def count(self) -> str:
+        """The headline's form: ``2 of 3`` (``provisional`` noted; ``—`` when nothing could be judged)."""
+        if not self.judged:
+            return "—"
+        return f"{self.better} of {self.judged}" + (
+            " (provisional: fewer than 3 seeds in some cells)" if self.provisional else ""
+        )
+
+
+def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int, int]]) -> Verdict:
+    """The paper's claim on our numbers, with the K and seeds used for each task."""
     findings, judged, better = [], 0, 0
     for task, bounds in lower.items():
         base = bounds[1]
@@ -201,20 +237,13 @@ def verdict(lower: dict[str, dict[int, float | None]], seeds: dict[str, dict[int
         relation = "above" if folds[best_k] > base else "not above"
         n = f"n = {seeds[task][1]}/{seeds[task][best_k]}"
         findings.append(f"{task}: K = {best_k} {relation} K = 1 ({folds[best_k]:.0f} vs {base:.0f}; {n})")
-    if not judged:
-        return f"Not enough runs yet to judge the claim (a cell needs >= {MIN_SEEDS} seeds)."
     provisional = any(n < 3 for task in seeds for n in seeds[task].values() if n)
-    return (
-        ("Provisional (fewer than 3 seeds in some cells): " if provisional else "")
-        + f"mean − std higher with K > 1 than with K = 1 on {better} of {judged} tasks measured. "
-        + "; ".join(findings)
-        + "."
-    )
+    return Verdict(better, judged, provisional, tuple(findings))
 
 
 def render_table(
     table: Table, by_env: dict[str, dict[str, AlgoSummary]], paper: dict[str, list[list[float]]] | None, out: Path
-) -> list[str]:
+) -> tuple[list[str], str]:
     """The markdown of one table: ours beside the paper's, cost ratios, the verdict and the learning curves."""
     header = ["Task", *(f"K = {k} (ours)" for k in KS), *(f"K = {k} / K = 1 CPU time" for k in KS[1:])]
     if paper:
@@ -251,10 +280,11 @@ def render_table(
     rates = {k: fallback_rate(runs) for k, runs in fold_runs.items()}
     fallback = ", ".join(f"K = {k}: {rate:.0%}" for k, rate in rates.items() if rate is not None)
     # a single 5-episode evaluation is noisy: the same criterion on the last 3 evaluations shows whether it holds
-    notes = [verdict(lower, seeds), "On each run's mean of its last 3 evaluations: " + verdict(late_lower, seeds)]
+    final = verdict(lower, seeds)
+    notes = [final.text(), "On each run's mean of its last 3 evaluations: " + verdict(late_lower, seeds).text()]
     if fallback:
         notes.append(f"Updates whose rollout held fewer trajectories than folds (contiguous pieces used): {fallback}.")
-    return [*lines, "", *notes, "", *images, ""]
+    return [*lines, "", *notes, "", *images, ""], f"{table.short} {final.count()}"
 
 
 def finished_runs(table: Table, by_env: dict[str, dict[str, AlgoSummary]]) -> int:
@@ -336,11 +366,18 @@ def main(argv: list[str] | None = None) -> int:
         "",
     ]
     args.out.mkdir(parents=True, exist_ok=True)
+    headlines = []
     for table in TABLES:
         paper = references[table.paper] if table.paper else None
-        lines += render_table(table, table_summaries(table, by_grid, args.name), paper, args.out)
+        section, headline = render_table(table, table_summaries(table, by_grid, args.name), paper, args.out)
+        lines += section
+        headlines.append(headline)
     report = args.out / f"{args.name}.md"
     report.write_text("\n".join(lines))
+    (args.out / SNIPPETS).mkdir(exist_ok=True)
+    headline = "Tasks (of Walker2d-v5, Hopper-v5, HalfCheetah-v5; 1M steps) where a K > 1 has a higher mean − std of"
+    headline += " the final return than K = 1, the paper's criterion: " + "; ".join(headlines)
+    (args.out / SNIPPETS / f"{args.name}.md").write_text(headline + "\n")
     print(f"wrote {report} ({n_done} complete runs)")
     return 0
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import gzip
 import os
 import resource
+import signal
 import subprocess
 import sys
 import tempfile
@@ -57,12 +58,19 @@ def train_cell(command: list[str], folder_name: str, env: dict[str, str], local_
         before = resource.getrusage(resource.RUSAGE_CHILDREN)  # a worker runs one task at a time: the growth is ours
         loads, last_sample = [os.getloadavg()[0]], time.monotonic()
         with (folder / grid.LOG_FILE).open("wb") as log:
-            process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, cwd=root, env=env)
-            while process.poll() is None:
-                time.sleep(1.0)
-                if time.monotonic() - last_sample >= LOAD_SAMPLE_EVERY:
-                    loads.append(os.getloadavg()[0])
-                    last_sample = time.monotonic()
+            process = subprocess.Popen(
+                argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, cwd=root, env=env, start_new_session=True
+            )
+            try:
+                while process.poll() is None:
+                    time.sleep(1.0)
+                    if time.monotonic() - last_sample >= LOAD_SAMPLE_EVERY:
+                        loads.append(os.getloadavg()[0])
+                        last_sample = time.monotonic()
+            except KeyboardInterrupt:  # ray.cancel: stop the training process group too, not only this worker
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+                raise
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         loads.append(os.getloadavg()[0])
         files = {str(path.relative_to(folder)): path.read_bytes() for pattern in KEPT for path in folder.glob(pattern)}
@@ -119,9 +127,9 @@ class RayRun:
         return self.returncode
 
     def stop(self) -> int:
-        """Cancel the task (Ctrl-C or ``kill`` of the runner)."""
+        """Cancel the task (Ctrl-C or ``kill`` of the runner): Ray interrupts it, and it kills its training process."""
         import ray
 
-        ray.cancel(self.ref, force=True)
+        ray.cancel(self.ref)
         self.returncode = 130
         return self.returncode

@@ -209,10 +209,14 @@ def collect(study: str, logs: Path, records: Path) -> list[Path]:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_record(path, record)
         written.append(path)
-    invocations = (grid.read_json(logs / study / grid.GRID_FILE) or {}).get("invocations", [])
-    if invocations:
+    local = (grid.read_json(logs / study / grid.GRID_FILE) or {}).get("invocations", [])
+    if local:
+        # a fresh checkout resuming a study has the committed invocations and its own: keep both, once each
+        committed = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
+        merged = {(i["command"], i.get("date")): i for i in [*committed, *(portable_invocation(i) for i in local)]}
+        invocations = sorted(merged.values(), key=lambda invocation: str(invocation.get("date")))
         folder.mkdir(parents=True, exist_ok=True)
-        grid.write_json(folder / grid.GRID_FILE, {"name": study, "invocations": [portable_invocation(i) for i in invocations]})
+        grid.write_json(folder / grid.GRID_FILE, {"name": study, "invocations": invocations})
     return written
 
 

@@ -159,15 +159,28 @@ def threshold_for(env: str, overrides: dict[str, float]) -> tuple[float | None, 
     return (float(value), "Gymnasium reward_threshold") if value is not None else (None, "none")
 
 
-def load_runs(records_dir: Path, name: str) -> tuple[list[RunResult], list[dict[str, Any]]]:
-    """The study's runs (every run a runner invocation requested, plus any recorded run) and its invocations."""
+def load_runs(
+    records_dir: Path, name: str, planned: list[RunSpec] | None = None
+) -> tuple[list[RunResult], list[dict[str, Any]]]:
+    """The study's runs and its runner invocations: every run of ``planned`` (the study file's) or, without it, every
+    run a runner invocation requested, and every recorded run; a run without a record is listed as missing."""
     recorded, invocations = records.load(records_dir, name)
     runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
     requested = [RunSpec.from_dict(run) for invocation in invocations for run in invocation.get("runs", [])]
-    for spec in requested:
+    for spec in [*(planned or []), *requested]:
         runs.setdefault(spec, RunResult.missing(spec))
-    order = list(dict.fromkeys([*requested, *runs]))
+    order = list(dict.fromkeys([*(planned or []), *requested, *runs]))
     return [runs[spec] for spec in order], invocations
+
+
+def planned_runs(name: str) -> list[RunSpec] | None:
+    """The runs of study ``name`` when it has a study file (``None`` for a grid run without one)."""
+    from study import StudyError, load_study
+
+    try:
+        return load_study(name).run_specs()
+    except StudyError:
+        return None
 
 
 def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:
@@ -383,33 +396,36 @@ def across_envs(
         return []
     normalise = bool(random_scores) and all(env in (random_scores or {}) for env in table)
     algos = list(dict.fromkeys(algo for summaries in table.values() for algo in summaries))
-    header = f"| algo | runs per env | P(final > {reference}'s) [95% CI] |"
+    what = f"averaged over the {len(table)} envs"
+    if normalise:
+        what += (
+            f", and the interquartile mean of final returns normalised per env to 0 for a random policy and 1 for"
+            f" `{reference}`'s mean over its runs (a fixed constant: its own spread is not in the interval)"
+        )
     lines = [
         "## Across envs",
         "",
-        f"Probability that a run improves on a `{reference}` run of the same env, averaged over the {len(table)} envs,"
-        + (
-            f" and the interquartile mean of final returns normalised per env to 0 for a random policy and 1 for"
-            f" `{reference}`'s mean"
-            if normalise
-            else ""
-        )
-        + ", with 95% stratified bootstrap CIs (Agarwal et al. 2021):",
+        f"Probability that a run improves on a `{reference}` run of the same env, {what}; with 95% stratified"
+        " bootstrap CIs (Agarwal et al. 2021):",
         "",
-        header + (" normalised IQM [95% CI] |" if normalise else ""),
+        f"| algo | runs per env | P(final > {reference}'s) [95% CI] |" + (" normalised IQM [95% CI] |" if normalise else ""),
         "|---|---:|---:|" + ("---:|" if normalise else ""),
     ]
     for algo in algos:
         if algo == reference and not normalise:
             continue
         pairs = [(summaries.get(algo), summaries.get(reference)) for summaries in table.values()]
-        counts = {len(s.runs) if s is not None else -1 for s, _ in pairs}
-        ref_counts = {len(r.runs) if r is not None else -1 for _, r in pairs}
-        if len(counts) != 1 or len(ref_counts) != 1 or min(counts | ref_counts) < 1:
-            lines.append(
-                f"| {algo} | unequal | — (needs the same number of complete runs on every env) |"
-                + (" — |" if normalise else "")
-            )
+        counts = {len(s.runs) if s is not None else 0 for s, _ in pairs}
+        ref_counts = {len(r.runs) if r is not None else 0 for _, r in pairs}
+        reason = ""
+        if 0 in ref_counts:
+            reason = f"`{reference}` has no complete run on some env"
+        elif 0 in counts:
+            reason = "no complete run on some env"
+        elif len(counts) != 1 or len(ref_counts) != 1:
+            reason = "needs the same number of complete runs on every env"
+        if reason:
+            lines.append(f"| {algo} | — | — ({reason}) |" + (" — |" if normalise else ""))
             continue
         scores = np.column_stack([s.finals() for s, _ in pairs])  # type: ignore[union-attr]
         ref_scores = np.column_stack([r.finals() for _, r in pairs])  # type: ignore[union-attr]
@@ -418,8 +434,13 @@ def across_envs(
         if normalise:
             assert random_scores is not None
             zero = np.array([random_scores[env] for env in table])
-            normalised = (scores - zero) / (ref_scores.mean(axis=0) - zero)
-            row += f" {stats.iqm(normalised).format(2)} |"
+            scale = ref_scores.mean(axis=0) - zero
+            # a reference no better than random gives no scale: no normalised score
+            row += (
+                f" {stats.iqm((scores - zero) / scale).format(2)} |"
+                if np.all(scale > 0)
+                else " — (reference not above random) |"
+            )
         lines.append(row)
     return [*lines, ""]
 
@@ -517,8 +538,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.logs is not None:
         records.collect(args.name, args.logs.resolve(), args.records)
-    runs, invocations = load_runs(args.records, args.name)
-    if not runs:
+    runs, invocations = load_runs(args.records, args.name, planned_runs(args.name))
+    if not any(run.complete for run in runs):
         print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
     table = summarize(runs, args.reference)

@@ -49,11 +49,11 @@ def as_scores(scores: np.ndarray | list) -> np.ndarray:
     return matrix
 
 
-def resample(scores: np.ndarray, rng: np.random.Generator, reps: int = REPS) -> np.ndarray:
+def resample(scores: np.ndarray, rng: np.random.RandomState, reps: int = REPS) -> np.ndarray:
     """``reps`` stratified bootstrap samples of ``scores``, shape ``(reps, runs, tasks)``: each task's runs are drawn
     with replacement from that task's runs."""
     runs, tasks = scores.shape
-    rows = rng.integers(0, runs, size=(reps, runs, tasks))
+    rows = rng.randint(0, runs, size=(reps, runs, tasks))
     return np.take_along_axis(np.broadcast_to(scores, (reps, runs, tasks)), rows, axis=1)
 
 
@@ -72,6 +72,12 @@ def improvement_probability(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (wins + 0.5 * ties).mean(axis=-1)
 
 
+def random_state() -> np.random.RandomState:
+    """numpy's legacy generator: its stream is frozen across numpy releases, so reports rebuild to the same digits
+    (a ``Generator``'s stream may change between releases)."""
+    return np.random.RandomState(SEED)
+
+
 def _interval(point: np.ndarray, samples: np.ndarray) -> Estimate:
     tail = 100 * (1 - CONFIDENCE) / 2
     low, high = np.percentile(samples, [tail, 100 - tail])
@@ -80,7 +86,7 @@ def _interval(point: np.ndarray, samples: np.ndarray) -> Estimate:
 
 def _one_sample(scores: np.ndarray | list, statistic: Callable[[np.ndarray], np.ndarray]) -> Estimate:
     matrix = as_scores(scores)
-    return _interval(statistic(matrix), statistic(resample(matrix, np.random.default_rng(SEED))))
+    return _interval(statistic(matrix), statistic(resample(matrix, random_state())))
 
 
 def mean(scores: np.ndarray | list) -> Estimate:
@@ -99,5 +105,5 @@ def probability_of_improvement(scores: np.ndarray | list, reference: np.ndarray 
     x, y = as_scores(scores), as_scores(reference)
     if x.shape[1] != y.shape[1]:
         raise ValueError(f"scores and reference must cover the same tasks: {x.shape[1]} vs {y.shape[1]} columns")
-    rng = np.random.default_rng(SEED)
+    rng = random_state()
     return _interval(improvement_probability(x, y), improvement_probability(resample(x, rng), resample(y, rng)))

@@ -172,20 +172,44 @@ class Study:
         }
         if budget is not None:
             expected["budget"] = (record.get("n_timesteps"), budget)
-        same_config = variant.hyperparams is not None and expected_config(variant, env) == record.get("config")
-        if not same_config:
+        wanted = expected_config(variant, env)
+        if wanted is None or wanted != record.get("config"):
             expected["overrides"] = (record.get("params"), [f"{k}:{v}" for k, v in variant.overrides_for(env).items()])
             if variant.hyperparams is not None:
                 expected["hyperparameter file"] = (record.get("hyperparams_file"), variant.hyperparams)
+            elif wanted is not None:  # the file `train` picks has changed since the run
+                changed = sorted(
+                    k for k in set(wanted) | set(record.get("config") or {}) if wanted.get(k) != record["config"].get(k)
+                )
+                expected["configuration"] = (f"other {', '.join(changed)}", "the entry of today's file")
         return [f"{where}: {what} {got!r}, the study's {want!r}" for what, (got, want) in expected.items() if got != want]
 
 
-def expected_config(variant: Variant, env: str) -> dict[str, Any]:
-    """The hyperparameters rl-zoo3 saves (``config.yml``) for a run of ``variant`` on ``env`` from its file today."""
+def hyperparameter_file(variant: Variant, env: str) -> Path | None:
+    """The file a run of ``variant`` on ``env`` trains from: the variant's, else the one ``train`` picks (ours, else
+    rl-zoo3's)."""
+    if variant.hyperparams is not None:
+        return REPO / variant.hyperparams
+    from sb3_pgx.cli import with_default_conf_file
+
+    argv = with_default_conf_file(["--algo", variant.algo, "--env", env])
+    if "--conf-file" in argv:
+        return Path(argv[argv.index("--conf-file") + 1])
+    import rl_zoo3
+
+    zoo_file = Path(rl_zoo3.__file__).parent / "hyperparams" / f"{variant.algo}.yml"
+    return zoo_file if zoo_file.is_file() else None
+
+
+def expected_config(variant: Variant, env: str) -> dict[str, Any] | None:
+    """The hyperparameters rl-zoo3 saves (``config.yml``) for a run of ``variant`` on ``env`` from its file today
+    (``None`` when the file or its entry for ``env`` is not found)."""
     import ast
 
-    assert variant.hyperparams is not None
-    entries = yaml.safe_load((REPO / variant.hyperparams).read_text()) or {}
+    path = hyperparameter_file(variant, env)
+    entries = (yaml.safe_load(path.read_text()) or {}) if path is not None else {}
+    if env not in entries and "default" not in entries:
+        return None
     config = dict(entries.get(env, entries.get("default", {})))
     for key, value in variant.overrides_for(env).items():
         try:

@@ -306,6 +306,9 @@ def test_kfold_tables_fill_in_from_finished_runs(tmp_path: Path) -> None:
     assert "mean joint KL per step: 0.015 on Hopper." in markdown
 
     assert "Kota, Mishra, Srinivasa et al." in markdown  # the paper's numbers come with their source (the study file)
+    headline = (out / "snippets" / "kfold.md").read_text()
+    assert "TRPO Method 2 1 of 1 (provisional: fewer than 3 seeds in some cells)" in headline  # Hopper only
+    assert "TRPO Method 1 —" in headline  # nothing to judge yet
 
 
 @pytest.mark.parametrize(
@@ -523,6 +526,14 @@ def test_a_record_that_is_not_the_studys_run_is_named() -> None:
         f"{where}: hyperparameter file 'benchmarks/conf/kfold/npg_seed.yml', "
         "the study's 'benchmarks/conf/kfold/npg_paper.yml'",
     ]
+    # a variant without a file: its configuration must be the entry of the file `train` picks today
+    ppg = study.load_study("ppg_lunarlander")
+    recorded = next(r for r in records.load(records.RECORDS, "ppg_lunarlander")[0] if r["algo"] == "ppg")
+    assert ppg.record_problems(recorded) == []
+    stale = {**recorded, "config": {**recorded["config"], "n_epochs": 99}}
+    assert ppg.record_problems(stale) == [
+        f"record {recorded['run_id']}: configuration 'other n_epochs', the study's \"the entry of today's file\""
+    ]
     # a setting that moved from the file into the study's overrides: the configuration decides
     ppo = next(r for r in records.load(records.RECORDS, "kfold")[0] if r["algo"] == "ppo_m2_k2")
     assert "n_steps:512" not in ppo["params"] and ppo["config"]["n_steps"] == 512 and kfold.record_problems(ppo) == []
@@ -624,17 +635,14 @@ def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
 
 
 def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_path: Path, monkeypatch) -> None:
-    import importlib.util
-
-    monkeypatch.setattr(sys, "path", list(sys.path))  # the module puts benchmarks/ first on the path: undone after
-
-    spec = importlib.util.spec_from_file_location("benchmarks_command_line", BENCHMARKS / "__main__.py")
-    assert spec is not None and spec.loader is not None
-    command_line = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(command_line)
+    command_line = benchmarks_command_line(monkeypatch)
     committed = (BENCHMARKS / "results" / "npg_hopper.md").read_text()
     monkeypatch.setattr(command_line, "RESULTS", tmp_path)
     (tmp_path / "npg_hopper.md").write_text(committed)
+    (tmp_path / "snippets").mkdir()
+    shutil.copy(BENCHMARKS / "results" / "snippets" / "npg_hopper.md", tmp_path / "snippets")
+    for plot in (BENCHMARKS / "results").glob("npg_hopper_*.png"):
+        shutil.copy(plot, tmp_path)
     assert command_line.check_report("npg_hopper") == ""  # the committed runs rebuild the committed report
     final_row = next(line for line in committed.splitlines() if line.startswith("| npg_reject |"))
     (tmp_path / "npg_hopper.md").write_text(committed.replace(final_row, final_row.replace("| 3 |", "| 4 |", 1)))
@@ -642,6 +650,39 @@ def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_
     (tmp_path / "npg_hopper.md").unlink()
     assert command_line.check_report("npg_hopper") == "no committed report npg_hopper.md"
     assert command_line.check_report("kl_penalty").startswith("cannot rebuild: no run records committed")
+
+
+def test_quoted_results_are_filled_in_and_misquotes_found(tmp_path: Path, monkeypatch) -> None:
+    """The README and the docs quote a study's generated headline between markers: `report` fills them in, the check
+    names a quote that differs from the headline or has none."""
+    command_line = benchmarks_command_line(monkeypatch)
+    snippets = tmp_path / "snippets"
+    snippets.mkdir()
+    (snippets / "s.md").write_text("CartPole-v1: `a` 500.0 ± 0.0\n")
+    page = tmp_path / "README.md"
+    page.write_text("| PPG | <!-- results:s -->old<!-- /results --> |\nand <!-- results:t -->x<!-- /results -->\n")
+    monkeypatch.setattr(command_line, "SNIPPETS", snippets)
+    monkeypatch.setattr(command_line, "BENCHMARKS", tmp_path / "benchmarks")
+    monkeypatch.setattr(command_line, "quoting_files", lambda: [page])
+    assert len(command_line.misquotes()) == 2  # s differs, t has no headline
+    assert command_line.quote_snippets({"s"}) == [page]
+    assert page.read_text().startswith("| PPG | <!-- results:s -->CartPole-v1: `a` 500.0 ± 0.0<!-- /results --> |")
+    assert command_line.misquotes() == [
+        "README.md: the quote of t has no generated headline (benchmarks/results/snippets/t.md)"
+    ]
+    assert command_line.quote_snippets({"s"}) == []  # nothing left to change
+
+
+def benchmarks_command_line(monkeypatch) -> ModuleType:
+    """benchmarks/__main__.py as a module (it puts benchmarks/ on sys.path: undone after the test)."""
+    import importlib.util
+
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    spec = importlib.util.spec_from_file_location("benchmarks_command_line", BENCHMARKS / "__main__.py")
+    assert spec is not None and spec.loader is not None
+    command_line = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(command_line)
+    return command_line
 
 
 def test_recorded_paths_become_relative_to_whichever_checkout_recorded_them() -> None:
@@ -678,6 +719,9 @@ def test_stats_give_the_papers_estimates_with_bootstrap_intervals() -> None:
     estimate = stats.mean(scores)
     assert estimate.value == 51.0 and 50.0 <= estimate.low < 51.0 < estimate.high <= 52.0
     assert stats.mean(scores) == estimate  # fixed seed: the same digits on every rebuild
+    # stratified: each task's runs are drawn on their own, so the two columns of a resample differ in their rows
+    samples = stats.resample(np.array([[0.0, 0.0], [1.0, 1.0]]), stats.random_state(), reps=200)
+    assert (samples[:, :, 0] != samples[:, :, 1]).any() and set(np.unique(samples)) == {0.0, 1.0}
     constant = stats.mean([3.0, 3.0, 3.0])
     assert (constant.low, constant.high) == (3.0, 3.0)
     # the interval of the mean of 30 standard normal draws holds the sample mean and is about ±1.96/sqrt(30) wide
@@ -743,3 +787,24 @@ def test_runner_runs_cells_as_ray_tasks(tmp_path: Path) -> None:
     records = benchmark_module("records")
     [record, _] = [json.loads(path.read_text()) for path in records.collect("tiny", logs, tmp_path / "records")]
     assert record["train_source"] == "progress.csv" and record["evaluations"]["timesteps"] == [512, 1024]
+
+    # stopping the runner cancels the task, and the task stops its training process
+    long = [*args[: args.index("--n-timesteps")], "--n-timesteps", "500000", *args[args.index("--eval-freq") :]]
+    long[long.index("--name") + 1] = "long"
+    with subprocess.Popen([sys.executable, str(BENCHMARKS / "run.py"), *long], stdout=subprocess.PIPE, text=True) as runner:
+        deadline = time.monotonic() + TIMEOUT
+        while time.monotonic() < deadline and not training_processes("sb3_pgx_cell_"):
+            time.sleep(0.5)
+        assert training_processes("sb3_pgx_cell_"), "the Ray task never started its training process"
+        runner.terminate()
+        assert runner.wait(timeout=TIMEOUT) == 130
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and training_processes("sb3_pgx_cell_"):
+        time.sleep(0.5)
+    assert not training_processes("sb3_pgx_cell_")
+
+
+def training_processes(marker: str) -> list[int]:
+    """Pids of `sb3_pgx train` processes whose command line holds ``marker`` (a Ray task's temporary folder)."""
+    found = subprocess.run(["pgrep", "-f", f"sb3_pgx train .*{marker}"], capture_output=True, text=True).stdout
+    return [int(pid) for pid in found.split()]
