@@ -173,14 +173,28 @@ def load_runs(
     return [runs[spec] for spec in order], invocations
 
 
-def planned_runs(name: str) -> list[RunSpec] | None:
-    """The runs of study ``name`` when it has a study file (``None`` for a grid run without one)."""
+def study_of(name: str) -> Any:
+    """The study file of grid ``name`` (``None`` for a grid run without one)."""
     from study import StudyError, load_study
 
     try:
-        return load_study(name).run_specs()
+        return load_study(name)
     except StudyError:
         return None
+
+
+def published_scores(references: dict[str, Any], env: str) -> list[str]:
+    """Lines for the numbers other projects published on ``env`` (a reference's ``scores``: env -> variant ->
+    [mean, std, steps]), each with its source."""
+    lines = []
+    for reference in references.values():
+        for algo, (mean, std, steps) in (reference.get("scores") or {}).get(env, {}).items():
+            lines.append(f"- `{algo}`: {mean:g} ± {std:g} at {fmt_steps(steps)} steps ({reference['source']}).")
+    return (
+        ["Published elsewhere (other env versions and settings: compare the order of magnitude):", "", *lines, ""]
+        if lines
+        else []
+    )
 
 
 def summarize(runs: list[RunResult], reference: str) -> dict[str, dict[str, AlgoSummary]]:
@@ -474,6 +488,7 @@ def render_markdown(
     plots: dict[str, str],
     reference: str,
     random_scores: dict[str, float] | None = None,
+    references: dict[str, Any] | None = None,
 ) -> str:
     source = grid.relative_to_repo(folder)
     lines = [f"# Benchmark `{name}`", "", f"Report built from the run records in `{source}`.", "", *describe_budget(runs), ""]
@@ -484,6 +499,7 @@ def render_markdown(
         lines += [f"Threshold: {threshold:g} ({source})." if threshold is not None else "No threshold for this env.", ""]
         lines += [*env_table(summaries, reference, threshold), ""]
         lines += [*uncertainty_table(summaries, reference), ""]
+        lines += published_scores(references or {}, env)
         incomplete = [run.describe_incomplete() for summary in summaries.values() for run in summary.incomplete]
         if incomplete:
             lines += [f"Incomplete runs (not counted): {'; '.join(incomplete)}.", ""]
@@ -538,7 +554,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.logs is not None:
         records.collect(args.name, args.logs.resolve(), args.records)
-    runs, invocations = load_runs(args.records, args.name, planned_runs(args.name))
+    study = study_of(args.name)
+    runs, invocations = load_runs(args.records, args.name, study.run_specs() if study else None)
     if not any(run.complete for run in runs):
         print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
@@ -554,7 +571,10 @@ def main(argv: list[str] | None = None) -> int:
     markdown_path = args.out / f"{args.name}.md"
     folder = args.records / args.name
     random_scores = parse_env_values(args.random, "--random")
-    markdown = render_markdown(args.name, folder, invocations, runs, table, thresholds, plots, args.reference, random_scores)
+    references = study.references if study else {}
+    markdown = render_markdown(
+        args.name, folder, invocations, runs, table, thresholds, plots, args.reference, random_scores, references
+    )
     markdown_path.write_text(markdown)
     snippet = args.out / SNIPPETS / f"{args.name}.md"
     snippet.parent.mkdir(exist_ok=True)

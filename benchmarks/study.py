@@ -291,7 +291,18 @@ def _references(data: Any, where: str) -> dict[str, Any]:
             where,
             f"reference {name!r} needs a 'source' (authors, title, year, table)",
         )
+        scores = reference.get("scores", {})
+        good = isinstance(scores, dict) and all(
+            isinstance(by_variant, dict)
+            and all(isinstance(v, list) and len(v) == 3 and all(_is_number(x) for x in v) for v in by_variant.values())
+            for by_variant in scores.values()
+        )
+        _require(good, where, f"reference {name!r}: 'scores' maps envs to {{variant: [mean, std, steps]}}")
     return dict(data or {})
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def load_study(name: str, folder: Path = STUDIES) -> Study:

@@ -571,6 +571,9 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
             "variant 'x': 'env_overrides' maps some of the study's envs",
         ),
         ({"variants": {"x": {"algo": "ppg", "envs": ["Hopper-v5"]}}}, "variant 'x': 'envs' is a list of some"),
+        ({"references": {"zoo": {"source": "z", "scores": {"CartPole-v1": {"ppg": [1, 2]}}}}}, "'scores' maps envs"),
+        ({"random_scores": {"Hopper-v5": 1.0}}, "'random_scores' maps some of the study's envs"),
+        ({"headline": ["nope"]}, "'headline' is a list of variants"),
     ]
     for change, message in bad:
         (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, **change}))
@@ -763,9 +766,13 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     across = (tmp_path / "g.md").read_text().split("## Across envs")[1]
     assert "| a | 3 | 0.83 [0." in across and " | 5.33 [" in across.split("| a |")[1].splitlines()[0]
     assert "| ref | 3 | (ref) | 0.83 [" in across
+    assert "over the 2 envs; with 95% stratified" in markdown  # the sentence reads whole
+    published = {"zoo": {"source": "a benchmark table", "scores": {"E1": {"ref": [3.5, 0.5, 1000000]}}}}
+    assert report.published_scores(published, "E1")[2] == "- `ref`: 3.5 ± 0.5 at 1M steps (a benchmark table)."
+    assert report.published_scores(published, "E2") == []
     (records_dir / "g" / "a_E2_s2.json").unlink()  # E2 has 2 runs of a now: no average over envs
     assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
-    assert "| a | unequal |" in (tmp_path / "g.md").read_text()
+    assert "| a | — | — (needs the same number of complete runs on every env) |" in (tmp_path / "g.md").read_text()
 
 
 @pytest.mark.slow

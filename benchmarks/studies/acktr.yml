@@ -13,3 +13,7 @@ evaluation: {freq: 20000, episodes: 5}
 reference: ppo
 thresholds: {HalfCheetah-v5: 1500, LunarLander-v3: 200}
 random_scores: {HalfCheetah-v5: -277.8, LunarLander-v3: -191.0}  # benchmarks/random_scores.py, 100 episodes
+references:
+  zoo:
+    source: "rl-zoo3's benchmark table (benchmark.md; LunarLander-v2 and HalfCheetah-v3, one agent evaluated)"
+    scores: {LunarLander-v3: {ppo: [242.1, 31.8, 1000000]}, HalfCheetah-v5: {ppo: [5819, 664, 1000000]}}

@@ -11,3 +11,10 @@ budget: 500000
 evaluation: {freq: 10000, episodes: 5}
 reference: trpo
 thresholds: {Hopper-v5: 2500}
+references:
+  zoo:
+    source: "rl-zoo3's benchmark table (benchmark.md; Hopper-v3, one agent evaluated)"
+    scores: {Hopper-v5: {trpo: [3618, 357, 1000000]}}
+  tianshou:
+    source: "Tianshou's MuJoCo benchmark (Hopper-v3, 10 seeds)"
+    scores: {Hopper-v5: {trpo: [2046, 1038, 1000000], npg: [1915, 551, 1000000]}}

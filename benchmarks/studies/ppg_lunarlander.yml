@@ -9,3 +9,7 @@ budget: 1000000
 evaluation: {freq: 25000, episodes: 10}
 reference: ppo
 thresholds: {LunarLander-v3: 200}
+references:
+  zoo:
+    source: "rl-zoo3's benchmark table (benchmark.md; LunarLander-v2, one agent evaluated)"
+    scores: {LunarLander-v3: {ppo: [242.1, 31.8, 1000000]}}
