@@ -131,3 +131,37 @@ PathFollowingPID-v0:
   learning_rate: !!float 3e-4
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0)"
+
+# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): the same rollouts, optimiser settings and network
+# as the bundled PPO entries (rl-zoo3's Atari PPO settings, MinAtar's baseline network), separate policy and value
+# networks (arch dual), and the PPG paper's phase settings (N_pi 32, E_pi 1, E_V 1, E_aux 6, beta_clone 1). Not yet
+# tuned.
+MinAtar/Breakout-v1: &minatar
+  n_envs: 8
+  n_timesteps: !!float 5e6
+  policy: 'MlpPolicy'
+  n_steps: 128
+  n_epochs: 1
+  n_value_epochs: 1
+  batch_size: 256
+  learning_rate: lin_2.5e-4
+  clip_range: lin_0.1
+  ent_coef: 0.01
+  n_policy_iterations: 32
+  n_aux_epochs: 6
+  beta_clone: 1.0
+  aux_batch_size: 256
+  arch: 'dual'
+  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=[])"
+
+MinAtar/SpaceInvaders-v1:
+  <<: *minatar
+
+MinAtar/Asterix-v1:
+  <<: *minatar
+
+MinAtar/Seaquest-v1:
+  <<: *minatar
+
+MinAtar/Freeway-v1:
+  <<: *minatar

@@ -31,3 +31,32 @@ PathFollowingPID-v0:
   learning_rate: !!float 3e-4
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): rl-zoo3's Atari PPO rollout and optimiser
+# settings (its `atari` entry: 8 envs x 128 steps, 4 epochs of minibatches of 256, learning rate and clip range
+# decaying linearly from 2.5e-4 and 0.1) with MinAtar's own baseline network (sb3_pgx.common.torch_layers.MinAtarCNN:
+# one 3x3 convolution of 16 channels and 128 units, the heads directly on them), 5M steps. Not yet tuned.
+MinAtar/Breakout-v1: &minatar
+  n_envs: 8
+  n_timesteps: !!float 5e6
+  policy: 'MlpPolicy'
+  n_steps: 128
+  n_epochs: 4
+  batch_size: 256
+  learning_rate: lin_2.5e-4
+  clip_range: lin_0.1
+  vf_coef: 0.5
+  ent_coef: 0.01
+  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=[])"
+
+MinAtar/SpaceInvaders-v1:
+  <<: *minatar
+
+MinAtar/Asterix-v1:
+  <<: *minatar
+
+MinAtar/Seaquest-v1:
+  <<: *minatar
+
+MinAtar/Freeway-v1:
+  <<: *minatar

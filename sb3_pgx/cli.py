@@ -335,6 +335,8 @@ def check_train_arguments(argv: Sequence[str]) -> None:
     same_but_case = [name for name in registered if name.lower() == env_id.lower()]
     matches = same_but_case or difflib.get_close_matches(env_id, registered, n=1)
     hint = f"did you mean {matches[0]!r}?" if matches else "an env of another package needs --gym-packages PACKAGE"
+    if env_id.startswith("MinAtar/") and not any(name.startswith("MinAtar/") for name in registered):
+        hint = 'the MinAtar games need the minatar package: pip install "sb3-pgx[minatar]"'
     raise CommandLineError(f"unknown env {env_id!r} (not in gymnasium's registry); {hint}")
 
 

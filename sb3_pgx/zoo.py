@@ -28,7 +28,7 @@ ZOO_ALGOS: dict[str, type[BaseAlgorithm]] = {
 
 def register_algorithms() -> None:
     """Add our algorithms to rl-zoo3's ``ALGOS`` registry and their Optuna samplers to its tuning registries, and
-    register the path-following environments with gymnasium."""
+    register the path-following (and, if installed, MinAtar) environments with gymnasium."""
     import rl_zoo3
     import rl_zoo3.hyperparams_opt
     import rl_zoo3.utils
@@ -42,6 +42,13 @@ def register_algorithms() -> None:
     for key, (_, convert) in SAMPLERS.items():
         rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER[key] = zoo_sampler(key)
         rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER[key] = convert  # type: ignore[assignment]
+    # rl-zoo3 evaluates a YAML entry's policy_kwargs string in the namespace of its exp_manager module: our
+    # features extractors must be there for "dict(features_extractor_class=MinAtarCNN)" to work
+    import rl_zoo3.exp_manager
+
+    from sb3_pgx.common.torch_layers import MinAtarCNN
+
+    rl_zoo3.exp_manager.MinAtarCNN = MinAtarCNN  # type: ignore[attr-defined]
 
 
 def hyperparams_dir() -> Path:

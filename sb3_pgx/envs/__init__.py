@@ -3,7 +3,9 @@
 Importing this package registers with gymnasium:
 
 * ``PathFollowing-v0`` -> :class:`PathFollowingEnv` (action: forward speed and turn rate);
-* ``PathFollowingPID-v0`` -> :class:`PathFollowingPIDEnv` (action: K_p, K_i, K_d, ε of a feedback-linearised PID).
+* ``PathFollowingPID-v0`` -> :class:`PathFollowingPIDEnv` (action: K_p, K_i, K_d, ε of a feedback-linearised PID);
+* when the ``minatar`` package is installed, MinAtar's games as ``MinAtar/<Game>-v0`` and ``-v1`` (see
+  :mod:`sb3_pgx.envs.minatar`).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -16,6 +18,7 @@ from sb3_pgx.envs.controllers import (
 )
 from sb3_pgx.envs.evaluation import EpisodeResult, plot_trajectories, run_episode, summarize
 from sb3_pgx.envs.kinematics import UnicycleLimits, to_robot_frame, to_world_frame, unicycle_step, wrap_angle
+from sb3_pgx.envs.minatar import minatar_env_ids, register_minatar_envs
 from sb3_pgx.envs.path_following import RICH_SCALARS, PathFollowingEnv, PathFollowingPIDEnv
 from sb3_pgx.envs.paths import Path, Projection, random_path
 from sb3_pgx.envs.pid import GainRanges, PIDGains
@@ -29,6 +32,8 @@ ENV_IDS = {
 for _env_id, _entry_point in ENV_IDS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry_point)
+
+register_minatar_envs()  # MinAtar/<Game>-v0 and -v1, when the minatar package is installed
 
 __all__ = [
     "ENV_IDS",
@@ -47,8 +52,10 @@ __all__ = [
     "RewardTerms",
     "RewardWeights",
     "UnicycleLimits",
+    "minatar_env_ids",
     "plot_trajectories",
     "random_path",
+    "register_minatar_envs",
     "reward_terms",
     "run_episode",
     "summarize",
