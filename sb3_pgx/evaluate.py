@@ -182,10 +182,53 @@ def _belongs_to_another_model(statistics: Path, model_path: Path) -> bool:
     return (statistics.parent / f"{match.group(1)}.zip").is_file()
 
 
-def load_vecnormalize(path: Path, env: VecEnv, env_id: str) -> VecNormalize:
-    """``VecNormalize.load`` for evaluation (statistics frozen, rewards as the env pays them), with clear errors."""
+#: saved attributes that only training uses: a schedule that is a function (e.g. a lambda) is replaced by a
+#: constant to load a zip without trusting it
+TRAINING_ONLY = {
+    "learning_rate": 0.0,
+    "lr_schedule": lambda _progress: 0.0,
+    "clip_range": lambda _progress: 0.0,
+    "clip_range_vf": None,
+    "exploration_schedule": lambda _progress: 0.0,
+}
+TRUST_HINT = "loading it would run that code; pass --trust (trust=True) only for a file you trust"
+
+
+def untrusted_objects(path: Path, data: Mapping[str, Any]) -> dict[str, Any]:
+    """SB3 ``custom_objects`` that let a zip load without running code it pickled: a stand-in for each training-only
+    attribute whose pickle names a callable outside the allowlist; ``EvaluationError`` for any other such attribute."""
+    from sb3_pgx.common.safe_load import refused_global
+
+    custom: dict[str, Any] = {}
+    for key, item in data.items():
+        if not (isinstance(item, dict) and ":serialized:" in item):
+            continue
+        try:
+            refused = refused_global(base64.b64decode(item[":serialized:"]))
+        except (pickle.UnpicklingError, ValueError, TypeError, EOFError, AttributeError, ImportError) as error:
+            raise EvaluationError(f"{path}: its saved {key!r} cannot be read ({type(error).__name__}: {error})") from None
+        if refused is None:
+            continue
+        if key not in TRAINING_ONLY:
+            raise EvaluationError(f"{path}: its saved {key!r} names {refused}, which is not a known class; {TRUST_HINT}")
+        custom[key] = TRAINING_ONLY[key]
+    return custom
+
+
+def load_vecnormalize(path: Path, env: VecEnv, env_id: str, trust: bool = False) -> VecNormalize:
+    """``VecNormalize.load`` for evaluation (statistics frozen, rewards as the env pays them), with clear errors;
+    unless ``trust``, only after checking that the pickle names nothing outside the allowlist."""
     if not path.is_file():
         raise EvaluationError(f"no VecNormalize statistics file at {path}")
+    if not trust:
+        from sb3_pgx.common.safe_load import refused_global
+
+        try:
+            refused = refused_global(path.read_bytes())
+        except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, TypeError, ValueError) as error:
+            raise EvaluationError(f"{path} is not a VecNormalize statistics file ({type(error).__name__}: {error})") from None
+        if refused is not None:
+            raise EvaluationError(f"{path} names {refused}, which is not a known class; {TRUST_HINT}")
     try:
         normalized = VecNormalize.load(str(path), env)
     except (AssertionError, ValueError) as error:  # check_shape_equal: statistics of another observation space
@@ -207,19 +250,23 @@ def make_env(env_id: str, seed: int, render_mode: str | None) -> VecEnv:
     return DummyVecEnv([lambda: Monitor(env)])
 
 
-def load_model(model_path: str | Path, algo: str | None = None) -> tuple[BaseAlgorithm, str]:
-    """Load a saved model zip of any known algorithm: (model, zoo key); the class is detected unless ``algo`` given."""
+def load_model(model_path: str | Path, algo: str | None = None, trust: bool = False) -> tuple[BaseAlgorithm, str]:
+    """Load a saved model zip of any known algorithm: (model, zoo key); the class is detected unless ``algo`` given.
+
+    Unless ``trust``, the zip's pickled attributes are checked first (:func:`untrusted_objects`): SB3 unpickles them,
+    and a pickle can run code."""
     path = resolve_model_path(model_path)
     algorithms = known_algorithms()
     attributes, policy_module = saved_attributes(path)
+    custom_objects = {} if trust else untrusted_objects(path, attributes)
     if algo is None:
         algo = detect_algorithm(attributes, policy_module, algorithms)
     elif algo not in algorithms:
         raise EvaluationError(f"unknown --algo {algo!r}; known: {', '.join(sorted(algorithms))}")
     try:
         # loaded without env (SB3 would reset it); callers check it against theirs
-        return algorithms[algo].load(path, device="cpu"), algo
-    except (ValueError, KeyError, AssertionError) as error:
+        return algorithms[algo].load(path, device="cpu", custom_objects=custom_objects), algo
+    except (ValueError, KeyError, AssertionError, TypeError) as error:
         raise EvaluationError(f"cannot load {path}: {error}") from None
 
 
@@ -234,8 +281,12 @@ def evaluate(
     video_folder: str | None = None,
     render: bool = False,
     log: Callable[[str], None] | None = None,
+    trust: bool = False,
 ) -> tuple[float, float, float, float, str]:
     """Load ``model_path`` and evaluate it on ``env_id``: (mean return, std, mean length, std length, algo key).
+
+    A zip and a VecNormalize file hold pickles, and unpickling can run code: unless ``trust``, they load only if
+    their pickles name nothing but known classes (see :mod:`sb3_pgx.common.safe_load`).
 
     ``vecnormalize``: a statistics file, ``False`` for none, or ``None`` to use the one saved beside the model (see
     :func:`find_vecnormalize`). ``log`` receives a line saying which statistics were applied.
@@ -247,7 +298,7 @@ def evaluate(
     if render and video_folder is not None:
         raise EvaluationError("choose one of --render (a window) and --video-folder (a file)")
     path = resolve_model_path(model_path)
-    model, algo = load_model(path, algo)
+    model, algo = load_model(path, algo, trust)
     if vecnormalize is False:
         stats, note = None, "none (--no-vecnormalize)"
     elif vecnormalize is None or vecnormalize is True or vecnormalize == "":
@@ -259,7 +310,7 @@ def evaluate(
     env = make_env(env_id, seed, "human" if render else "rgb_array" if video_folder is not None else None)
     try:
         if stats is not None:
-            env = load_vecnormalize(stats, env, env_id)
+            env = load_vecnormalize(stats, env, env_id, trust)
         if log is not None:
             log(f"VecNormalize statistics: {note}")
         if video_folder is not None:
@@ -283,7 +334,10 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
     parser = ArgumentParser(
         prog=prog,
         description="Load a saved model zip of any sb3-pgx, SB3 or sb3-contrib algorithm (the class is detected) and "
-        "print its mean return over --n-episodes episodes of --env.",
+        "print its mean return over --n-episodes episodes of --env. A model zip and a VecNormalize file hold pickled "
+        "Python objects, and unpickling can run code: unless --trust, they load only if their pickles name nothing "
+        "but classes of SB3, sb3-contrib, sb3-pgx, rl-zoo3, Gymnasium's spaces and torch, and numpy arrays (a "
+        "schedule that is a function is replaced by a constant: evaluation does not train).",
     )
     parser.add_argument("model", help="path of a saved model zip (.zip may be left out, as for SB3's load)")
     parser.add_argument("--env", required=True, help="Gymnasium env id")
@@ -302,6 +356,9 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--video-folder", default=None, help="record the first episode as a video in this folder")
     parser.add_argument("--render", action="store_true", help="show the episodes in a window (render_mode='human')")
+    parser.add_argument(
+        "--trust", action="store_true", help="load the files as SB3 does, whatever their pickles name (only files you trust)"
+    )
     parser.add_argument(
         "--num-threads",
         type=int,
@@ -326,6 +383,7 @@ def main(argv: Sequence[str] | None = None, prog: str | None = None) -> int:
             args.video_folder,
             args.render,
             log=lambda line: print(f"{prog}: {line}", file=sys.stderr),
+            trust=args.trust,
         )
     except EvaluationError as error:
         print(f"{prog}: error: {error}", file=sys.stderr)

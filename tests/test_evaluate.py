@@ -246,3 +246,62 @@ def test_cli_uses_one_torch_thread_unless_told(ppo_zip, monkeypatch):
     monkeypatch.setenv("OMP_NUM_THREADS", "2")  # the user's thread setting is kept
     assert evaluate_main(args) == 0
     assert calls == [1, 2]
+
+
+def pickled_call(command: str) -> bytes:
+    """A pickle that runs ``os.system(command)`` when it is loaded (how a hostile file would look)."""
+    return b"cos\nsystem\n(" + f"V{command}\n".encode() + b"tR."
+
+
+def with_saved_attribute(zip_path, key: str, pickled: bytes) -> None:
+    """Replace one pickled attribute in a model zip's ``data``."""
+    import base64
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(zip_path) as archive:
+        entries = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(entries["data"])
+    data[key] = {":type:": "<class 'type'>", ":serialized:": base64.b64encode(pickled).decode()}
+    entries["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(zip_path, "w") as archive:
+        for name, content in entries.items():
+            archive.writestr(name, content)
+
+
+def test_a_zip_whose_pickles_would_run_code_is_refused_unless_trusted(ppo_zip, capsys):
+    """SB3 unpickles a zip's attributes: evaluate loads only known classes, so a hostile pickle never runs."""
+    marker = ppo_zip.parent / "ran"
+    with_saved_attribute(ppo_zip, "policy_class", pickled_call(f"touch {marker}"))
+    args = [str(ppo_zip), "--env", "CartPole-v1", "--n-episodes", "1"]
+    assert evaluate_main(args) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "its saved 'policy_class' names os.system, which is not a known class" in line and "--trust" in line
+    assert not marker.exists()
+    assert evaluate_main([*args, "--trust"]) == 2  # SB3's own load runs the pickle, then fails on what it returned
+    assert marker.exists()
+
+
+def test_a_vecnormalize_file_whose_pickle_would_run_code_is_refused(ppo_zip, capsys):
+    marker = ppo_zip.parent / "ran"
+    (ppo_zip.parent / "hostile.pkl").write_bytes(pickled_call(f"touch {marker}"))
+    args = [str(ppo_zip), "--env", "CartPole-v1", "--n-episodes", "1", "--vecnormalize", str(ppo_zip.parent / "hostile.pkl")]
+    assert evaluate_main(args) == 2
+    assert "names os.system, which is not a known class" in one_error_line(capsys.readouterr().err)
+    assert not marker.exists()
+
+
+def test_a_zip_with_a_lambda_schedule_loads_without_trust(tmp_path):
+    """A schedule that is a function only matters for training: it is replaced by a constant, not unpickled."""
+    model = PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=32, learning_rate=lambda progress: 3e-4 * progress)
+    model.save(tmp_path / "lambda.zip")
+    mean, *_ = evaluate(tmp_path / "lambda.zip", "CartPole-v1", n_episodes=1)
+    assert mean > 0
+    import base64
+    import json
+    import zipfile
+
+    from sb3_pgx.common.safe_load import refused_global
+
+    data = json.loads(zipfile.ZipFile(tmp_path / "lambda.zip").read("data"))
+    assert refused_global(base64.b64decode(data["learning_rate"][":serialized:"])) is not None  # it was a function
