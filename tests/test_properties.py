@@ -1,0 +1,157 @@
+"""Property-based tests (hypothesis) of the shared math: conjugate gradient, the KL of SB3's distributions, the
+natural-gradient step size, and the K-fold partition, on randomly drawn inputs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch as th
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from stable_baselines3.common.distributions import (
+    CategoricalDistribution,
+    DiagGaussianDistribution,
+    MultiCategoricalDistribution,
+)
+
+from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
+from sb3_pgx.common.natural import conjugate_gradient, kl_step_size
+from sb3_pgx.kfold.folds import Segment, fold_index_grid, partition_folds, trajectories
+
+EXAMPLES = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+seeds = st.integers(min_value=0, max_value=2**31 - 1)
+
+
+@EXAMPLES
+@given(seed=seeds, dim=st.integers(1, 12), log_condition=st.floats(0.0, 4.0))
+def test_conjugate_gradient_solves_random_spd_systems(seed: int, dim: int, log_condition: float) -> None:
+    """With dim(b) iterations CG solves A x = b for SPD A (condition number up to 1e4) as a dense solve does."""
+    rng = np.random.default_rng(seed)
+    q, _ = np.linalg.qr(rng.standard_normal((dim, dim)))
+    eigenvalues = np.logspace(0.0, log_condition, dim)
+    a = th.as_tensor(q @ np.diag(eigenvalues) @ q.T, dtype=th.float64)
+    b = th.as_tensor(rng.standard_normal(dim), dtype=th.float64)
+    result = conjugate_gradient(lambda v: a @ v, b, max_iter=4 * dim, residual_tol=1e-12)
+    expected = th.linalg.solve(a, b)
+    assert not result.breakdown
+    assert th.allclose(result.solution, expected, rtol=1e-6, atol=1e-8 * float(expected.abs().max()))
+
+
+@EXAMPLES
+@given(seed=seeds, dim=st.integers(2, 8))
+def test_conjugate_gradient_stops_at_negative_curvature(seed: int, dim: int) -> None:
+    """A matrix with a negative eigenvalue along b: CG reports the breakdown and returns a finite iterate."""
+    rng = np.random.default_rng(seed)
+    b = th.as_tensor(rng.standard_normal(dim), dtype=th.float64)
+    a = -th.eye(dim, dtype=th.float64)
+    result = conjugate_gradient(lambda v: a @ v, b)
+    assert result.breakdown and th.isfinite(result.solution).all()
+
+
+def diag_gaussian(mean: np.ndarray, log_std: np.ndarray) -> DiagGaussianDistribution:
+    dist = DiagGaussianDistribution(mean.shape[1])
+    return dist.proba_distribution(th.as_tensor(mean), th.as_tensor(log_std))
+
+
+@EXAMPLES
+@given(seed=seeds, batch=st.integers(1, 6), dim=st.integers(1, 5), log_std_scale=st.floats(0.0, 9.0))
+def test_gaussian_kl_matches_the_closed_form_for_extreme_standard_deviations(
+    seed: int, batch: int, dim: int, log_std_scale: float
+) -> None:
+    """KL of two diagonal Gaussians, summed over action dimensions, with standard deviations from e^-9 to e^9."""
+    rng = np.random.default_rng(seed)
+    mean_old, mean_new = rng.standard_normal((2, batch, dim))
+    log_std_old = rng.uniform(-log_std_scale, log_std_scale, dim)
+    log_std_new = rng.uniform(-log_std_scale, log_std_scale, dim)
+    kl = kl_divergence(diag_gaussian(mean_old, log_std_old), diag_gaussian(mean_new, log_std_new)).double()
+    var_old, var_new = np.exp(2 * log_std_old), np.exp(2 * log_std_new)
+    closed = 0.5 * ((var_old + (mean_old - mean_new) ** 2) / var_new - 1 + 2 * (log_std_new - log_std_old)).sum(axis=1)
+    assert kl.shape == (batch,) and bool((kl >= -1e-6 * (1 + np.abs(closed).max())).all())
+    np.testing.assert_allclose(kl.numpy(), closed, rtol=1e-5, atol=1e-6)
+
+
+@EXAMPLES
+@given(
+    seed=seeds, batch=st.integers(1, 6), nvec=st.lists(st.integers(2, 6), min_size=1, max_size=3), scale=st.floats(0.0, 30.0)
+)
+def test_categorical_kl_matches_torch_and_is_additive_over_components(
+    seed: int, batch: int, nvec: list[int], scale: float
+) -> None:
+    """The KL of a MultiDiscrete policy is the sum of its components' torch KLs, also for near-deterministic logits."""
+    rng = np.random.default_rng(seed)
+    old_logits = th.as_tensor(scale * rng.standard_normal((batch, sum(nvec))), dtype=th.float32)
+    new_logits = th.as_tensor(scale * rng.standard_normal((batch, sum(nvec))), dtype=th.float32)
+    old = MultiCategoricalDistribution(nvec).proba_distribution(old_logits)
+    new = MultiCategoricalDistribution(nvec).proba_distribution(new_logits)
+    kl = kl_divergence(DistributionSnapshot.of(old), new)
+    expected = sum(
+        th.distributions.kl_divergence(th.distributions.Categorical(logits=o), th.distributions.Categorical(logits=n))
+        for o, n in zip(th.split(old_logits, nvec, dim=1), th.split(new_logits, nvec, dim=1))
+    )
+    assert th.isfinite(kl).all() and th.allclose(kl, expected, rtol=1e-4, atol=1e-5)
+    same = kl_divergence(old, MultiCategoricalDistribution(nvec).proba_distribution(old_logits))
+    assert th.allclose(same, th.zeros(batch), atol=1e-5)
+    single = CategoricalDistribution(nvec[0]).proba_distribution(old_logits[:, : nvec[0]])
+    assert kl_divergence(single, single).abs().max() < 1e-5
+
+
+@EXAMPLES
+@given(seed=seeds, dim=st.integers(1, 10), target_kl=st.floats(1e-5, 1.0))
+def test_kl_step_size_puts_the_quadratic_kl_model_on_the_target(seed: int, dim: int, target_kl: float) -> None:
+    """β = sqrt(2δ / sᵀFs): the step β·s has ½ (βs)ᵀF(βs) = δ."""
+    rng = np.random.default_rng(seed)
+    root = rng.standard_normal((dim, dim))
+    fisher = th.as_tensor(root @ root.T + 0.1 * np.eye(dim), dtype=th.float64)
+    direction = th.as_tensor(rng.standard_normal(dim), dtype=th.float64)
+    beta = kl_step_size(direction, fisher @ direction, target_kl)
+    step = beta * direction
+    assert math.isclose(0.5 * float(step @ fisher @ step), target_kl, rel_tol=1e-6)
+
+
+@st.composite
+def rollouts(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray]:
+    """A rollout's ``episode_starts`` (n_steps, n_envs) with random episode lengths, and ``last_episode_starts``."""
+    n_steps, n_envs = draw(st.integers(2, 40)), draw(st.integers(1, 4))
+    starts = np.zeros((n_steps, n_envs), dtype=bool)
+    for env in range(n_envs):
+        t = draw(st.integers(0, n_steps))
+        while t < n_steps:
+            starts[t, env] = True
+            t += draw(st.integers(1, n_steps))
+    last = np.array([draw(st.booleans()) for _ in range(n_envs)])
+    return starts, last
+
+
+@EXAMPLES
+@given(rollout=rollouts(), n_folds=st.integers(1, 6), seed=seeds)
+def test_fold_partitions_cover_every_step_once_and_are_reproducible(
+    rollout: tuple[np.ndarray, np.ndarray], n_folds: int, seed: int
+) -> None:
+    """For random episode lengths: every step in exactly one fold, no empty fold, whole trajectories unless the
+    fallback was needed, balanced within the longest trajectory, and the same folds for the same seed."""
+    starts, last = rollout
+    n_steps, n_envs = starts.shape
+    segments = trajectories(starts, last)
+    assert sum(segment.length for segment in segments) == n_steps * n_envs
+    if n_steps * n_envs < n_folds:
+        return
+    folds, fallback = partition_folds(segments, n_folds, np.random.default_rng(seed))
+    grid = fold_index_grid(folds, n_steps, n_envs)
+    assert len(folds) == n_folds and all(folds) and (grid >= 0).all()
+    assert sorted(np.unique(grid).tolist()) == list(range(n_folds))
+    assert sum(segment.length for fold in folds for segment in fold) == n_steps * n_envs
+    assert fallback == (len(segments) < n_folds)
+    if not fallback:
+        kept = {(s.env, s.start, s.end) for fold in folds for s in fold}
+        assert kept == {(s.env, s.start, s.end) for s in segments}  # whole trajectories
+        sizes = [sum(s.length for s in fold) for fold in folds]
+        assert max(sizes) - min(sizes) <= max(s.length for s in segments)
+    again, _ = partition_folds(segments, n_folds, np.random.default_rng(seed))
+    assert [[(s.env, s.start, s.end) for s in fold] for fold in again] == [
+        [(s.env, s.start, s.end) for s in fold] for fold in folds
+    ]
+
+
+def test_a_segment_counts_its_steps() -> None:
+    assert Segment(env=0, start=3, end=7, terminal=True).length == 5
