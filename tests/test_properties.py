@@ -1,5 +1,5 @@
-"""Property-based tests (hypothesis) of the shared math: conjugate gradient, the KL of SB3's distributions, the
-natural-gradient step size, and the K-fold partition, on randomly drawn inputs."""
+"""Property-based tests (hypothesis) of the shared math (conjugate gradient, the KL of SB3's distributions, the
+natural-gradient step size, the K-fold partition) and of the path-following environments, on drawn inputs."""
 
 from __future__ import annotations
 
@@ -17,6 +17,8 @@ from stable_baselines3.common.distributions import (
 
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.natural import conjugate_gradient, kl_step_size
+from sb3_pgx.envs.kinematics import INTEGRATORS
+from sb3_pgx.envs.path_following import OBSERVATIONS
 from sb3_pgx.kfold.folds import Segment, fold_index_grid, partition_folds, trajectories
 
 EXAMPLES = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -78,22 +80,45 @@ def test_gaussian_kl_matches_the_closed_form_for_extreme_standard_deviations(
 def test_categorical_kl_matches_torch_and_is_additive_over_components(
     seed: int, batch: int, nvec: list[int], scale: float
 ) -> None:
-    """The KL of a MultiDiscrete policy is the sum of its components' torch KLs, also for near-deterministic logits."""
+    """The KL of a MultiDiscrete policy is the sum of its components' KLs, finite also for near-deterministic logits
+    (logits up to ~100 apart, where float32 probabilities underflow and torch's own float32 formula gives inf)."""
     rng = np.random.default_rng(seed)
     old_logits = th.as_tensor(scale * rng.standard_normal((batch, sum(nvec))), dtype=th.float32)
     new_logits = th.as_tensor(scale * rng.standard_normal((batch, sum(nvec))), dtype=th.float32)
     old = MultiCategoricalDistribution(nvec).proba_distribution(old_logits)
     new = MultiCategoricalDistribution(nvec).proba_distribution(new_logits)
     kl = kl_divergence(DistributionSnapshot.of(old), new)
+    # torch's KL in float64, where no probability underflows at these logits
     expected = sum(
-        th.distributions.kl_divergence(th.distributions.Categorical(logits=o), th.distributions.Categorical(logits=n))
+        th.distributions.kl_divergence(
+            th.distributions.Categorical(logits=o.double()), th.distributions.Categorical(logits=n.double())
+        )
         for o, n in zip(th.split(old_logits, nvec, dim=1), th.split(new_logits, nvec, dim=1))
     )
-    assert th.isfinite(kl).all() and th.allclose(kl, expected, rtol=1e-4, atol=1e-5)
+    assert th.isfinite(kl).all() and th.allclose(kl.double(), expected, rtol=1e-4, atol=1e-4)
     same = kl_divergence(old, MultiCategoricalDistribution(nvec).proba_distribution(old_logits))
     assert th.allclose(same, th.zeros(batch), atol=1e-5)
     single = CategoricalDistribution(nvec[0]).proba_distribution(old_logits[:, : nvec[0]])
     assert kl_divergence(single, single).abs().max() < 1e-5
+
+
+@EXAMPLES
+@given(seed=seeds, batch=st.integers(1, 6), n=st.integers(1, 5), scale=st.floats(0.0, 30.0))
+def test_bernoulli_kl_matches_torch_in_float64_and_stays_finite(seed: int, batch: int, n: int, scale: float) -> None:
+    """MultiBinary policies: the KL summed over the n bits as torch's where that is finite, and finite everywhere."""
+    from stable_baselines3.common.distributions import BernoulliDistribution
+
+    rng = np.random.default_rng(seed)
+    old_logits, new_logits = (th.as_tensor(scale * rng.standard_normal((batch, n)), dtype=th.float32) for _ in range(2))
+    old = BernoulliDistribution(n).proba_distribution(old_logits)
+    new = BernoulliDistribution(n).proba_distribution(new_logits)
+    kl = kl_divergence(old, new)
+    expected = th.distributions.kl_divergence(
+        th.distributions.Bernoulli(logits=old_logits.double()), th.distributions.Bernoulli(logits=new_logits.double())
+    ).sum(dim=1)
+    assert kl.shape == (batch,) and th.isfinite(kl).all()
+    finite = th.isfinite(expected)  # torch gives inf once sigmoid(logit) rounds to 1, even in float64
+    assert th.allclose(kl.double()[finite], expected[finite], rtol=1e-4, atol=1e-4)
 
 
 @EXAMPLES
@@ -155,3 +180,57 @@ def test_fold_partitions_cover_every_step_once_and_are_reproducible(
 
 def test_a_segment_counts_its_steps() -> None:
     assert Segment(env=0, start=3, end=7, terminal=True).length == 5
+
+
+@st.composite
+def path_following_keywords(draw: st.DrawFn) -> dict:
+    """Keywords of the path-following envs drawn within their documented ranges."""
+    return {
+        "max_speed": draw(st.floats(0.1, 2.0)),
+        "max_turn_rate": draw(st.floats(0.2, 4.0)),
+        "dt": draw(st.floats(0.02, 0.3)),
+        "integrator": draw(st.sampled_from(INTEGRATORS)),
+        "path_length": draw(st.floats(1.0, 12.0)),
+        "max_curvature": draw(st.floats(0.0, 2.0)),
+        "n_curvature_modes": draw(st.integers(1, 5)),
+        "lookahead": draw(st.floats(0.1, 2.0)),
+        "observation": draw(st.sampled_from(OBSERVATIONS)),
+        "n_lookahead": draw(st.integers(1, 5)),
+        "max_deviation": draw(st.floats(0.3, 3.0)),
+        "goal_radius": draw(st.floats(0.05, 0.5)),
+        "start_position_noise": draw(st.floats(0.0, 0.2)),
+        "start_heading_noise": draw(st.floats(0.0, 1.5)),
+    }
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(keywords=path_following_keywords(), pid=st.booleans(), seed=seeds, actions_seed=seeds)
+def test_path_following_envs_give_finite_observations_bounded_rewards_and_reproducible_resets(
+    keywords: dict, pid: bool, seed: int, actions_seed: int
+) -> None:
+    import gymnasium as gym
+
+    import sb3_pgx.envs  # noqa: F401
+
+    env_id = "PathFollowingPID-v0" if pid else "PathFollowing-v0"
+    episodes = []
+    for _ in range(2):
+        env = gym.make(env_id, **keywords)
+        env.action_space.seed(actions_seed)
+        obs, _ = env.reset(seed=seed)
+        observations, rewards = [obs], []
+        for _ in range(60):
+            obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+            observations.append(obs)
+            rewards.append(reward)
+            if terminated or truncated:
+                break
+        episodes.append((np.stack(observations), np.array(rewards)))
+        env.close()
+    (obs_a, rewards_a), (obs_b, rewards_b) = episodes
+    assert np.isfinite(obs_a).all() and np.isfinite(rewards_a).all()
+    # each shaping term is normalised to its weight (direction 1, distance 0.5, turning 0.1), plus success 50 or
+    # failure -10 on the last step
+    assert np.abs(rewards_a).max() <= 1.0 + 0.5 + 0.1 + 50.0 + 1e-9
+    np.testing.assert_array_equal(obs_a, obs_b)
+    np.testing.assert_array_equal(rewards_a, rewards_b)

@@ -16,6 +16,10 @@ StateDependentNoise (gSDE)      the ``Normal`` of the (pre-squash) action
 The KL used throughout sb3-pgx is the papers' quantity KL(old ‖ new) of the *joint* action
 distribution, i.e. summed over action dimensions, with shape ``(batch,)``. tanh squashing is a
 bijection, so the KL of a squashed Gaussian equals the KL of the Gaussian underneath.
+
+For categorical and Bernoulli parts the KL is computed from log-probabilities: torch's own formula returns ``inf``
+once a probability of the new distribution underflows to 0 in float32 (logits about 90 apart), although the KL is
+finite (and large).
 """
 
 from __future__ import annotations
@@ -85,6 +89,18 @@ def _cat(parts: Sequence[TorchPart]) -> TorchPart:
     raise TypeError(f"Unsupported torch distribution {type(first).__name__}")
 
 
+def _part_kl(old: TorchPart, new: TorchPart) -> th.Tensor:
+    """KL(old ‖ new) of two torch parts of the same kind, elementwise over their batch and event dimensions."""
+    if isinstance(old, Categorical) and isinstance(new, Categorical):
+        # logits are normalised log-probabilities; p · (log p − log q) is finite wherever the logits are
+        return (old.probs * (old.logits - new.logits)).sum(-1)
+    if isinstance(old, Bernoulli) and isinstance(new, Bernoulli):
+        log_p, log_not_p = -th.nn.functional.softplus(-old.logits), -th.nn.functional.softplus(old.logits)
+        log_q, log_not_q = -th.nn.functional.softplus(-new.logits), -th.nn.functional.softplus(new.logits)
+        return old.probs * (log_p - log_q) + (1 - old.probs) * (log_not_p - log_not_q)
+    return torch_kl(old, new)
+
+
 def _sum_to_batch(kl: th.Tensor) -> th.Tensor:
     """Sum a per-dimension KL over every axis but the batch axis."""
     return kl.reshape(kl.shape[0], -1).sum(dim=1) if kl.dim() > 1 else kl
@@ -139,7 +155,7 @@ def kl_divergence(old: Distribution | DistributionSnapshot, new: Distribution | 
         raise ValueError("old and new distributions have a different number of action components")
     total = None
     for old_part, new_part in zip(old_parts, new_parts):
-        kl = _sum_to_batch(torch_kl(old_part, new_part))
+        kl = _sum_to_batch(_part_kl(old_part, new_part))
         total = kl if total is None else total + kl
     assert total is not None
     return total
