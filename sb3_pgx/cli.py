@@ -713,6 +713,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     saved_argv = sys.argv
     try:
         if command == "train":
+            from sb3_pgx.common.atomic import install_atomic_saves
+
+            install_atomic_saves()  # a run killed while saving keeps its previous checkpoint, never a half-written one
             with one_line_zoo_errors():
                 train(rest, prog)
         elif command == "enjoy":
