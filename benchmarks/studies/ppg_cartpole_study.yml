@@ -1,5 +1,8 @@
-# PPG's bundled CartPole-v1 entry against the settings of "Planetary Lander Using Phasic Policy Gradient Algorithm".
-title: PPG on CartPole-v1, bundled settings against the planetary-lander study's
+# PPG's bundled CartPole-v1 entry against the best trial of the 30-trial Optuna study it was tuned with
+# (benchmarks/conf/ppg_cartpole_study.yml). The entry has since adopted that trial, so both variants now train the
+# same settings: the study checks that they give the same results. The archived report of this study compared the
+# previous entry (rl-zoo3's PPO rollouts) with the trial.
+title: PPG on CartPole-v1, the bundled entry against the Optuna study's best trial (now the same settings)
 variants:
   ppg: {algo: ppg}
   ppg_study: {algo: ppg, hyperparams: benchmarks/conf/ppg_cartpole_study.yml}
