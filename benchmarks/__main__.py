@@ -41,9 +41,10 @@ QUOTE = re.compile(r"(<!-- results:(?P<name>[\w-]+) -->)(?P<body>.*?)(<!-- /resu
 
 
 def quoting_files() -> list[Path]:
-    """The hand-written pages that may quote generated results."""
+    """The hand-written pages that may quote generated results (generated reports hold no quotes)."""
     repo = BENCHMARKS.parent
-    return [repo / "README.md", *sorted(path for path in (repo / "docs").rglob("*.md") if "_build" not in path.parts)]
+    docs = sorted(path for path in (repo / "docs").rglob("*.md") if "_build" not in path.parts)
+    return [repo / "README.md", *docs, *sorted(RESULTS.glob("*.md"))]  # results: the hand-written analyses
 
 
 def quote_snippets(names: set[str]) -> list[Path]:

@@ -17,3 +17,4 @@ references:
   zoo:
     source: "rl-zoo3's benchmark table (benchmark.md; LunarLander-v2 and HalfCheetah-v3, one agent evaluated)"
     scores: {LunarLander-v3: {ppo: [242.1, 31.8, 1000000]}, HalfCheetah-v5: {ppo: [5819, 664, 1000000]}}
+headline: [acktr]
