@@ -3,10 +3,9 @@
 SB3 stores parts of a model zip (the policy class, the spaces, the schedules, ``policy_kwargs``) and whole
 VecNormalize files as pickles (cloudpickle), and unpickling runs whatever callables a pickle names, so loading a
 file from someone else can run their code. :func:`refused_global` unpickles with an allowlist: the classes of SB3,
-sb3-contrib, sb3-pgx, rl-zoo3, Gymnasium's spaces, torch's modules and optimisers and numpy's random generators, and
-the few numpy and
-standard-library callables that arrays, dtypes and containers need. Anything else (a function, such as a lambda
-schedule, or ``os.system``) is refused before it is called.
+sb3-contrib, sb3-pgx, rl-zoo3, Gymnasium's spaces, torch's modules and optimisers and numpy's random generators,
+numpy's scalar types, and the few numpy and standard-library callables that arrays, dtypes and containers need.
+Anything else (a function, such as a lambda schedule, or ``os.system``) is refused before it is called.
 """
 
 from __future__ import annotations
@@ -67,6 +66,12 @@ class AllowlistUnpickler(pickle.Unpickler):
         if qualified.startswith(TRUSTED_CLASS_PACKAGES) and "." not in name:
             found = getattr(importlib.import_module(module), name, None)
             if isinstance(found, type):
+                return found
+        if module == "numpy" and "." not in name:  # numpy's scalar types (e.g. an action noise's float32 dtype)
+            import numpy as np
+
+            found = getattr(np, name, None)
+            if isinstance(found, type) and issubclass(found, (np.generic, np.dtype)):
                 return found
         raise RefusedGlobal(qualified)
 
