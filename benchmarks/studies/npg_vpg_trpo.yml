@@ -10,3 +10,4 @@ budget: {CartPole-v1: 100000, Pendulum-v1: 100000, LunarLander-v3: 300000, Hoppe
 evaluation: {freq: 10000, episodes: 5}
 reference: trpo
 random_scores: {CartPole-v1: 25.0, Pendulum-v1: -1197.2, LunarLander-v3: -191.0, Hopper-v5: 17.0}  # benchmarks/random_scores.py, 100 episodes
+headline: [vpg]
