@@ -155,14 +155,14 @@ def build_record(run_folder: Path, study: str) -> dict[str, Any]:
     argv = done.get("argv") or []
     train, train_source = read_train(run_folder, exp_dir)
     software = dict(done.get("software") or {})
-    return compact(
+    record = compact(
         {
             "schema": SCHEMA,
             "study": study,
             **{key: done.get(key) for key in COPIED},
             "zoo_algo": argv[argv.index("--algo") + 1] if "--algo" in argv[:-1] else done["algo"],
             "command": portable_command(argv, run_folder),
-            "config": grid.read_zoo_yaml(exp_dir, "config.yml"),
+            "config": None,  # below, unrounded
             "hyperparams_file": grid.portable_path(done["hyperparams_file"]) if done.get("hyperparams_file") else None,
             "commit": software.pop("commit", "unknown"),
             "software": software,
@@ -171,6 +171,10 @@ def build_record(run_folder: Path, study: str) -> dict[str, Any]:
             "train_source": train_source,
         }
     )
+    # the configuration as the run used it (YAML values, not rounded like the measurements): studies compare it
+    # with what their hyperparameter files give
+    record["config"] = grid.read_zoo_yaml(exp_dir, "config.yml")
+    return record
 
 
 def write_record(path: Path, record: dict[str, Any]) -> None:

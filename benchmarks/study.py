@@ -36,7 +36,6 @@ from typing import Any
 
 import yaml
 from grid import RunSpec
-from records import compact
 
 BENCHMARKS = Path(__file__).resolve().parent
 REPO = BENCHMARKS.parent
@@ -174,7 +173,6 @@ class Study:
         if budget is not None:
             expected["budget"] = (record.get("n_timesteps"), budget)
         wanted = expected_config(variant, env)
-        wanted = compact(wanted) if wanted is not None else None  # as records keep it: floats to 8 digits
         if wanted is None or wanted != record.get("config"):
             expected["overrides"] = (record.get("params"), [f"{k}:{v}" for k, v in variant.overrides_for(env).items()])
             if variant.hyperparams is not None:
