@@ -21,6 +21,7 @@ import json
 import os
 import platform
 import re
+import resource
 import shlex
 import subprocess
 import zipfile
@@ -165,6 +166,25 @@ def portable_args(argv: list[str]) -> list[str]:
     if Path(program).is_absolute() and Path(program).name.startswith("python"):
         program = "python"
     return [program, *(_EMBEDDED_PATH.sub(lambda m: m[1] + portable_path(m[2]), arg) for arg in rest)]
+
+
+def runs_from_repo_root(command: str) -> bool:
+    """Whether a runner command names the runner as ``benchmarks/run.py``, i.e. was run from the repository's root."""
+    return shlex.split(command)[1:2] == ["benchmarks/run.py"]
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one, else the CPU count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
+
+
+def children_cpu_seconds() -> float:
+    """User + system CPU seconds of all reaped child processes of this process so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def repo_relative_command(command: str) -> str:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import gzip
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -55,7 +54,7 @@ def train_cell(command: list[str], folder_name: str, env: dict[str, str], local_
         argv = grid.portable_args(command)
         argv[0] = sys.executable  # this node's interpreter
         argv[argv.index("-f") + 1] = str(folder)
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)  # a worker runs one task at a time: the growth is ours
+        before = grid.children_cpu_seconds()  # a worker runs one task at a time: the growth is this run's
         loads, last_sample = [os.getloadavg()[0]], time.monotonic()
         with (folder / grid.LOG_FILE).open("wb") as log:
             process = subprocess.Popen(
@@ -71,16 +70,15 @@ def train_cell(command: list[str], folder_name: str, env: dict[str, str], local_
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
                 raise
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         loads.append(os.getloadavg()[0])
         files = {str(path.relative_to(folder)): path.read_bytes() for pattern in KEPT for path in folder.glob(pattern)}
         algo = argv[argv.index("--algo") + 1]
         return {
             "exit_code": process.returncode,
-            "cpu_seconds": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
+            "cpu_seconds": grid.children_cpu_seconds() - before,
             "trained_timesteps": grid.trained_timesteps(grid.experiment_dir(folder, algo)),
             "load_samples": loads,
-            "cpu_count": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+            "cpu_count": grid.usable_cpus(),
             "log": gzip.compress((folder / grid.LOG_FILE).read_bytes()),
             "files": files,
         }

@@ -17,7 +17,6 @@ import contextlib
 import csv
 import json
 import math
-import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -197,7 +196,7 @@ def portable_invocation(invocation: dict[str, Any]) -> dict[str, Any]:
     kept = {key: value for key, value in invocation.items() if key not in ("python", "cwd")}
     kept["command"] = grid.repo_relative_command(invocation["command"])
     cwd = grid.portable_path(invocation.get("cwd") or "")
-    if cwd and not Path(cwd).is_absolute() and shlex.split(kept["command"])[1:2] != ["benchmarks/run.py"]:
+    if cwd and not Path(cwd).is_absolute() and not grid.runs_from_repo_root(kept["command"]):
         kept["cwd"] = cwd
     return kept
 

@@ -358,7 +358,7 @@ def _natural(text: str) -> tuple[int, float | str]:
 
 def invoked_from(invocation: dict[str, Any]) -> str:
     """Where a runner command was run: the repository's root when it names the runner as ``benchmarks/run.py``."""
-    if shlex.split(invocation["command"])[1:2] == ["benchmarks/run.py"]:
+    if grid.runs_from_repo_root(invocation["command"]):
         return "from the repository's root"
     return f"cwd {grid.portable_path(invocation['cwd'])}" if invocation.get("cwd") else "cwd unknown"
 

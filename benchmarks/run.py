@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import resource
 import shlex
 import shutil
 import signal
@@ -40,7 +39,7 @@ from pathlib import Path
 from typing import IO, Any
 
 import grid
-from grid import RunSpec
+from grid import RunSpec, children_cpu_seconds, usable_cpus
 from ray_backend import RayRun
 
 DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
@@ -232,14 +231,6 @@ def oversubscription(jobs: int, threads: int, cpus: int) -> str:
     return f"--jobs {jobs} x {per_run} thread(s) per run = {jobs * per_run} threads on {cpus} CPU(s)"
 
 
-def usable_cpus() -> int:
-    """CPUs this process may run on (its affinity mask where the OS has one, else the CPU count)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # macOS, Windows
-        return os.cpu_count() or 1
-
-
 def load_summary(samples: list[float]) -> dict[str, float] | None:
     """Mean and maximum of the 1-minute load averages sampled while a run was in flight (None: no sample)."""
     if not samples:
@@ -313,12 +304,6 @@ def completion_problem(exit_code: int, n_timesteps: int | None, trained: int | N
     if 0 < eval_freq <= trained and n_evals == 0:
         return "no evaluations.npz"
     return ""
-
-
-def children_cpu_seconds() -> float:
-    """User + system CPU seconds of all reaped child processes of the runner so far."""
-    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
 
 
 def reap(active: ActiveRun) -> bool:

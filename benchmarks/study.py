@@ -344,12 +344,12 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
     _require(reference is None or reference in labels, where, f"'reference' {reference!r} is not a variant ({labels})")
     thresholds = data.get("thresholds") or {}
     good_thresholds = isinstance(thresholds, dict) and all(
-        env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in thresholds.items()
+        env in envs and _is_number(value) for env, value in thresholds.items()
     )
     _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
     random_scores = data.get("random_scores") or {}
     good_random = isinstance(random_scores, dict) and all(
-        env in envs and isinstance(value, (int, float)) and not isinstance(value, bool) for env, value in random_scores.items()
+        env in envs and _is_number(value) for env, value in random_scores.items()
     )
     _require(good_random, where, "'random_scores' maps some of the study's envs to a random policy's return")
     reports, reported_in = _reports(data.get("report", "comparison"), where, study_names(folder))

@@ -194,23 +194,34 @@ TRAINING_ONLY = {
 TRUST_HINT = "loading it would run that code; pass --trust (trust=True) only for a file you trust"
 
 
+#: what reading a pickle that is not one (or is damaged) raises
+UNREADABLE_PICKLE = (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, TypeError, ValueError)
+
+
+def refused_in(data: bytes, what: str, unreadable: str) -> str | None:
+    """The callable outside the allowlist that pickle ``data`` names (``None``: it loads safely);
+    ``EvaluationError`` with ``what`` + ``unreadable`` if it cannot be read at all."""
+    from sb3_pgx.common.safe_load import refused_global
+
+    try:
+        return refused_global(data)
+    except UNREADABLE_PICKLE as error:
+        raise EvaluationError(f"{what} {unreadable} ({type(error).__name__}: {error})") from None
+
+
 def untrusted_objects(path: Path, data: Mapping[str, Any]) -> dict[str, Any]:
     """SB3 ``custom_objects`` that let a zip load without running code it pickled: a stand-in for each training-only
     attribute whose pickle names a callable outside the allowlist; ``EvaluationError`` for any other such attribute."""
-    from sb3_pgx.common.safe_load import refused_global
-
     custom: dict[str, Any] = {}
     for key, item in data.items():
         if not (isinstance(item, dict) and ":serialized:" in item):
             continue
-        try:
-            refused = refused_global(base64.b64decode(item[":serialized:"]))
-        except (pickle.UnpicklingError, ValueError, TypeError, EOFError, AttributeError, ImportError) as error:
-            raise EvaluationError(f"{path}: its saved {key!r} cannot be read ({type(error).__name__}: {error})") from None
+        what = f"{path}: its saved {key!r}"
+        refused = refused_in(base64.b64decode(item[":serialized:"]), what, "cannot be read")
         if refused is None:
             continue
         if key not in TRAINING_ONLY:
-            raise EvaluationError(f"{path}: its saved {key!r} names {refused}, which is not a known class; {TRUST_HINT}")
+            raise EvaluationError(f"{what} names {refused}, which is not a known class; {TRUST_HINT}")
         custom[key] = TRAINING_ONLY[key]
     return custom
 
@@ -220,20 +231,13 @@ def load_vecnormalize(path: Path, env: VecEnv, env_id: str, trust: bool = False)
     unless ``trust``, only after checking that the pickle names nothing outside the allowlist."""
     if not path.is_file():
         raise EvaluationError(f"no VecNormalize statistics file at {path}")
-    if not trust:
-        from sb3_pgx.common.safe_load import refused_global
-
-        try:
-            refused = refused_global(path.read_bytes())
-        except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, TypeError, ValueError) as error:
-            raise EvaluationError(f"{path} is not a VecNormalize statistics file ({type(error).__name__}: {error})") from None
-        if refused is not None:
-            raise EvaluationError(f"{path} names {refused}, which is not a known class; {TRUST_HINT}")
+    if not trust and (refused := refused_in(path.read_bytes(), str(path), "is not a VecNormalize statistics file")):
+        raise EvaluationError(f"{path} names {refused}, which is not a known class; {TRUST_HINT}")
     try:
         normalized = VecNormalize.load(str(path), env)
     except (AssertionError, ValueError) as error:  # check_shape_equal: statistics of another observation space
         raise EvaluationError(f"VecNormalize statistics {path} do not fit {env_id}: {error}") from None
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError, IndexError, TypeError) as error:
+    except UNREADABLE_PICKLE as error:
         raise EvaluationError(f"{path} is not a VecNormalize statistics file ({type(error).__name__}: {error})") from None
     normalized.training, normalized.norm_reward = False, False
     return normalized
