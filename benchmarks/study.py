@@ -111,17 +111,31 @@ class Study:
     def n_runs(self) -> int:
         return len(self.run_specs())
 
-    def runner_invocations(self, jobs: int = 2, threads: int = 1) -> list[list[str]]:
+    def runner_invocations(
+        self, jobs: int = 2, threads: int = 1, variants: list[str] | None = None, seeds: list[int] | None = None
+    ) -> list[list[str]]:
         """The ``benchmarks/run.py`` arguments that run this study (resuming what is done): one invocation per set
-        of envs that variants run on (the runner trains every label on every env it is given)."""
+        of envs that variants run on (the runner trains every label on every env it is given). ``variants`` and
+        ``seeds`` pick a part of the study, e.g. the cells a headline rests on first."""
+        for what, picked, known in (("variants", variants, self.labels), ("seeds", seeds, self.seeds)):
+            unknown = [value for value in picked or () if value not in known]
+            _require(not unknown, f"study {self.name!r}", f"no {what} {unknown} (known: {list(known)})")
         groups: dict[tuple[str, ...], list[Variant]] = {}
         for variant in self.variants:
-            groups.setdefault(self.variant_envs(variant), []).append(variant)
-        return [self._runner_args(variants, envs, jobs, threads) for envs, variants in groups.items()]
+            if variants is None or variant.label in variants:
+                groups.setdefault(self.variant_envs(variant), []).append(variant)
+        chosen = [seed for seed in self.seeds if seeds is None or seed in seeds]
+        return [self._runner_args(group, envs, chosen, jobs, threads) for envs, group in groups.items()]
 
-    def _runner_args(self, variants: list[Variant], envs: tuple[str, ...], jobs: int, threads: int) -> list[str]:
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return tuple(v.label for v in self.variants)
+
+    def _runner_args(
+        self, variants: list[Variant], envs: tuple[str, ...], seeds: list[int], jobs: int, threads: int
+    ) -> list[str]:
         args = ["--name", self.name, "--algos", *(v.label for v in variants), "--envs", *envs]
-        args += ["--seeds", *map(str, self.seeds)]
+        args += ["--seeds", *map(str, seeds)]
         if isinstance(self.budget, dict):
             args += ["--budget", *(f"{env}={steps}" for env, steps in self.budget.items() if env in envs)]
         elif self.budget is not None:

@@ -604,6 +604,14 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
     assert [spec.run_id for spec in loaded.run_specs()] == ["k2_CartPole-v1_s0", "k2_Acrobot-v1_s0", "short_Acrobot-v1_s0"]
     first, second = loaded.runner_invocations()
     assert second[second.index("--algos") : second.index("--seeds")] == ["--algos", "short", "--envs", "Acrobot-v1"]
+    # a part of the study: some variants, some seeds
+    (tmp_path / "s.yml").write_text(yaml.safe_dump({**two_envs, "variants": variants, "seeds": [0, 1, 2]}))
+    [part] = study.load_study("s", tmp_path).runner_invocations(variants=["short"], seeds=[2, 1])
+    chosen = part[part.index("--algos") : part.index("--variant")]
+    assert chosen == ["--algos", "short", "--envs", "Acrobot-v1", "--seeds", "1", "2"]
+    for part_of in ({"variants": ["nope"]}, {"seeds": [7]}):
+        with pytest.raises(study.StudyError, match=r"study 's': no (variants \['nope'\]|seeds \[7\]) \(known"):
+            loaded.runner_invocations(**part_of)
     parsed, _ = run.parse_args(first)
     commands = {env: run.train_command(run.RunSpec("k2", env, 0), Path("RUN"), parsed, []) for env in two_envs["envs"]}
     assert commands["CartPole-v1"][-2:] == ["--hyperparams", "n_epochs:2"]
