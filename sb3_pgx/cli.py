@@ -24,7 +24,7 @@ import signal
 import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import AbstractContextManager, contextmanager, nullcontext, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -170,6 +170,11 @@ def print_help_notes(prog: str, command: str) -> None:
             f"{prog}: --log-formats FORMAT [FORMAT ...] writes SB3's logger output into the run folder as well "
             f"(choose from {', '.join(LOG_FORMATS)}; e.g. `--log-formats stdout csv` adds progress.csv)"
         )
+        print(
+            f"{prog}: --heartbeat-interval SECONDS (with -optimize and --storage) makes each running trial record a "
+            "heartbeat; a worker starting a trial fails those silent for twice that long (a killed worker's trial), "
+            "so that no trial stays RUNNING and --max-total-trials is still reached"
+        )
 
 
 def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -185,6 +190,38 @@ def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
             raise CommandLineError(f"--log-formats: unknown format {unknown[0]!r} (choose from {', '.join(LOG_FORMATS)})")
     taken = {i for start, end in spans for i in range(start, end)}
     return [arg for i, arg in enumerate(argv) if i not in taken], formats
+
+
+def split_option(argv: Sequence[str], name: str) -> tuple[list[str], str | None]:
+    """Take a one-value flag of ours (``name VALUE`` or ``name=VALUE``; rl-zoo3 does not know it) out of ``argv``:
+    (the rest, the value of its last occurrence or None)."""
+    rest: list[str] = []
+    value = None
+    args = iter(argv)
+    for arg in args:
+        if arg == name:
+            value = next(args, None)
+            if value is None or value.startswith("-"):
+                raise CommandLineError(f"{name} needs a value")
+        elif arg.startswith(f"{name}="):
+            value = arg[len(name) + 1 :]
+        else:
+            rest.append(arg)
+    return rest, value
+
+
+def split_heartbeat_interval(argv: Sequence[str]) -> tuple[list[str], int | None]:
+    """Take ``--heartbeat-interval SECONDS`` (ours) out of ``argv``; it needs ``-optimize`` and ``--storage``."""
+    rest, value = split_option(argv, "--heartbeat-interval")
+    if value is None:
+        return rest, None
+    try:
+        seconds = positive_int(value)
+    except argparse.ArgumentTypeError as error:
+        raise CommandLineError(f"--heartbeat-interval: {error}") from None
+    if not any(arg in ("-optimize", "--optimize-hyperparameters") for arg in rest) or _option(rest, "--storage") is None:
+        raise CommandLineError("--heartbeat-interval is for tuning: it needs -optimize and --storage")
+    return rest, seconds
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
@@ -642,6 +679,7 @@ def train(argv: Sequence[str], prog: str) -> None:
     import rl_zoo3.train
 
     argv, log_formats = split_log_formats(argv)
+    argv, heartbeat_interval = split_heartbeat_interval(argv)
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
@@ -650,8 +688,13 @@ def train(argv: Sequence[str], prog: str) -> None:
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]
+    heartbeats: AbstractContextManager[None] = nullcontext()
+    if heartbeat_interval is not None:
+        from sb3_pgx.common.heartbeat import studies_with_heartbeats
+
+        heartbeats = studies_with_heartbeats(heartbeat_interval)
     try:
-        with sigterm_stops_training(run, prog), help_notes(prog, "train", argv):
+        with sigterm_stops_training(run, prog), help_notes(prog, "train", argv), heartbeats:
             rl_zoo3.train.train()
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM before training started (during it, the zoo saves the model and returns), or Ctrl-C while

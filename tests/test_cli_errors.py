@@ -157,3 +157,17 @@ def test_path_following_trains_in_subprocess_envs(tmp_path):
     )  # fmt: skip
     assert result.returncode == 0, result.stderr[-3000:]
     assert (logs / "ppo" / "PathFollowing-v0_1" / "PathFollowing-v0.zip").is_file()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--heartbeat-interval", "0"], "--heartbeat-interval: must be at least 1, not 0"),
+        (["--heartbeat-interval"], "--heartbeat-interval needs a value"),
+        (["--heartbeat-interval=5"], "--heartbeat-interval is for tuning: it needs -optimize and --storage"),
+    ],
+    ids=["zero", "missing", "not-tuning"],
+)
+def test_heartbeat_interval_is_checked(extra, message, tmp_path):
+    result = run(*TRAIN, "--algo", "ppo", "-f", str(tmp_path / "logs"), *extra, cwd=tmp_path)
+    assert message in one_error_line(result, "python -m sb3_pgx train")
