@@ -171,6 +171,10 @@ def print_help_notes(prog: str, command: str) -> None:
             f"(choose from {', '.join(LOG_FORMATS)}; e.g. `--log-formats stdout csv` adds progress.csv)"
         )
         print(
+            f"{prog}: --check-finite error|warn|off: what a NaN or infinite observation or reward from the env does "
+            "(default error: stop, naming the env and the step)"
+        )
+        print(
             f"{prog}: --heartbeat-interval SECONDS (with -optimize and --storage) makes each running trial record a "
             "heartbeat; a worker starting a trial fails those silent for twice that long (a killed worker's trial), "
             "so that no trial stays RUNNING and --max-total-trials is still reached"
@@ -401,12 +405,14 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
 
     from rl_zoo3 import ALGOS
 
+    from sb3_pgx.common.typecheck import constructor_types, describe, matches
     from sb3_pgx.evaluate import constructor_arguments
 
     algo_class = ALGOS[algo]
     accepted, complete = constructor_arguments(algo_class)
+    types = constructor_types(algo_class)
     problems = []
-    for key in hyperparams:
+    for key, value in hyperparams.items():
         if key in _TAKEN_LATER_BY_THE_ZOO:
             continue
         where = "in -params" if custom and key in custom else f"in {config}"
@@ -417,8 +423,23 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
             match = difflib.get_close_matches(key, valid, n=1)
             hint = f"did you mean {match[0]!r}?" if match else f"{algo_class.__name__} takes: {', '.join(valid)}"
             problems.append(f"unknown hyperparameter {key!r} for {algo} ({where}); {hint}")
+        elif key in types and not matches(value, types[key]):
+            problems.append(f"hyperparameter {key!r} ({where}) must be {describe(types[key])}, got {value!r}")
     if problems:
         raise CommandLineError("; ".join(problems))
+
+
+def check_zoo_keys(hyperparams: dict[str, Any], custom: dict[str, Any] | None, config: str) -> None:
+    """Raise :class:`CommandLineError` for an ``n_timesteps`` or ``n_envs`` that rl-zoo3 cannot read as a count
+    (it calls ``int()`` on them, whose message would not name the key)."""
+    for key, minimum in (("n_timesteps", 0), ("n_envs", 1)):
+        value = hyperparams.get(key)
+        if value is None:
+            continue
+        integral = isinstance(value, (int, float)) and not isinstance(value, bool) and float(value).is_integer()
+        if not integral or value < minimum:
+            where = "in -params" if custom and key in custom else f"in {config}"
+            raise CommandLineError(f"{key!r} ({where}) must be a whole number >= {minimum}, got {value!r}")
 
 
 @dataclass
@@ -431,6 +452,7 @@ class TrainingRun:
     finishing: bool = False  # learning is over: saving the model
     stop_signal: int | None = None  # first SIGTERM received
     log_formats: list[str] = field(default_factory=list)  # --log-formats: SB3 logger outputs in the run folder
+    check_finite: str = "error"  # --check-finite: what a NaN or infinite observation or reward does
     optimizing: bool = False  # -optimize: trials, not one training run
 
 
@@ -477,6 +499,13 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
                 raise CommandLineError(f"cannot set up {self.algo} on {self.env_name.gym_id}: {error}") from error
 
         def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> tuple:
+            if "n_timesteps" not in hyperparams:  # rl-zoo3 needs the key even when -n gives the budget
+                if self.n_timesteps <= 0:
+                    raise CommandLineError(
+                        f"the entry for {self.env_name.gym_id} in {self.config} has no n_timesteps: add it, or give -n"
+                    )
+                hyperparams["n_timesteps"] = self.n_timesteps
+            check_zoo_keys(hyperparams, self.custom_hyperparams, self.config)
             result = super()._preprocess_hyperparams(hyperparams)
             check_hyperparameter_names(self.algo, result[0], self.custom_hyperparams, self.config)
             return result
@@ -493,6 +522,12 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             if not isinstance(env.action_space, spaces.Box):
                 self.n_actions = get_action_dim(env.action_space)
             return result
+
+        def _maybe_normalize(self, env: VecEnv, eval_env: bool) -> VecEnv:
+            from sb3_pgx.common.finite import CheckFinite
+
+            # below VecNormalize: an infinite reward would otherwise spoil its running variance first
+            return super()._maybe_normalize(CheckFinite(env, repr(self.env_name.gym_id), run.check_finite), eval_env)
 
         def create_log_folder(self) -> None:
             if not os.path.exists(self.save_path):
@@ -680,11 +715,16 @@ def train(argv: Sequence[str], prog: str) -> None:
 
     argv, log_formats = split_log_formats(argv)
     argv, heartbeat_interval = split_heartbeat_interval(argv)
+    from sb3_pgx.common.finite import CHECK_FINITE_MODES
+
+    argv, check_finite = split_option(argv, "--check-finite")
+    if check_finite not in (None, *CHECK_FINITE_MODES):
+        raise CommandLineError(f"--check-finite: {check_finite!r} is not one of {', '.join(CHECK_FINITE_MODES)}")
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
     optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
-    run = TrainingRun(optimizing=optimizing, log_formats=log_formats)
+    run = TrainingRun(optimizing=optimizing, log_formats=log_formats, check_finite=check_finite or "error")
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]
@@ -749,6 +789,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         sys.exit(2)
     require_zoo()
 
+    from sb3_pgx.common.finite import NonFiniteError
     from sb3_pgx.zoo import register_algorithms
 
     register_algorithms()
@@ -774,6 +815,9 @@ def main(argv: Sequence[str] | None = None) -> None:
             sys.exit(plot_main(rest, prog))
     except CommandLineError as error:
         print(f"{prog}: error: {error}", file=sys.stderr)
+        sys.exit(2)
+    except NonFiniteError as error:
+        print(f"{prog}: error: {error} (--check-finite warn: warn and go on)", file=sys.stderr)
         sys.exit(2)
     finally:
         sys.argv = saved_argv

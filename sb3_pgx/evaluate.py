@@ -92,14 +92,25 @@ def constructor_arguments(cls: type) -> tuple[set[str], bool]:
     to the first ``__init__`` without ``**kwargs``; if every one has ``**kwargs`` the list is incomplete.
     """
     names: set[str] = set()
+    inits, complete = constructors(cls)
+    for init in inits:
+        parameters = inspect.signature(init).parameters.values()
+        names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
+    return names, complete
+
+
+def constructors(cls: type) -> tuple[list[Any], bool]:
+    """The ``__init__`` methods along the MRO of ``cls`` that take its keyword arguments: each class's own, up to the
+    first without ``**kwargs`` (then True: they cover every argument) or to the end (False)."""
+    inits = []
     for klass in cls.__mro__:
         if "__init__" not in vars(klass):
             continue
+        inits.append(klass.__init__)  # type: ignore[misc]
         parameters = inspect.signature(klass.__init__).parameters.values()  # type: ignore[misc]
-        names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
         if not any(p.kind == p.VAR_KEYWORD for p in parameters):
-            return names, True
-    return names, False
+            return inits, True
+    return inits, False
 
 
 #: arguments a subclass fixes when it calls its parent's constructor, which the zip records: DDPG is TD3 with these

@@ -133,7 +133,8 @@ def test_console_script_names_itself_sb3_pgx_everywhere(tmp_path):
 def test_a_type_error_of_the_class_is_one_line_too(tmp_path):
     logs = tmp_path / "logs"
     result = run(*TRAIN, "--algo", "ppg", "-f", str(logs), "-params", "n_aux_epochs:2.5", cwd=tmp_path)
-    assert "n_aux_epochs must be an int" in one_error_line(result, "python -m sb3_pgx train")
+    line = one_error_line(result, "python -m sb3_pgx train")  # the constructor's type hint, checked before it runs
+    assert "hyperparameter 'n_aux_epochs' (in -params) must be int, got 2.5" in line
     assert not logs.exists()
 
 
@@ -171,3 +172,50 @@ def test_path_following_trains_in_subprocess_envs(tmp_path):
 def test_heartbeat_interval_is_checked(extra, message, tmp_path):
     result = run(*TRAIN, "--algo", "ppo", "-f", str(tmp_path / "logs"), *extra, cwd=tmp_path)
     assert message in one_error_line(result, "python -m sb3_pgx train")
+
+
+@pytest.mark.parametrize(
+    ("entry", "extra", "message"),
+    [
+        ({"n_step": 64}, [], "unknown hyperparameter 'n_step' for ppo (in bad.yml); did you mean 'n_steps'?"),
+        # SB3's PPO would fail later with "'>' not supported between instances of 'str' and 'int'"
+        ({"n_steps": "64"}, [], "hyperparameter 'n_steps' (in bad.yml) must be int, got '64'"),
+        ({"n_timesteps": "abc"}, [], "'n_timesteps' (in bad.yml) must be a whole number >= 0, got 'abc'"),
+        ({}, ["--env", "PathFollowing-v0", "--env-kwargs", "max_speed:-1"], "max_speed must be > 0, got -1"),
+    ],
+    ids=["unknown-key", "wrong-type", "zoo-key", "env-keyword"],
+)
+def test_bad_yaml_entries_and_env_keywords_are_one_line_naming_the_key(entry, extra, message, tmp_path):
+    import yaml
+
+    config = {env: {"policy": "MlpPolicy", "n_timesteps": 256, **entry} for env in ("CartPole-v1", "PathFollowing-v0")}
+    (tmp_path / "bad.yml").write_text(yaml.safe_dump(config))
+    logs = tmp_path / "logs"
+    result = run(*TRAIN, "--algo", "ppo", "--conf-file", "bad.yml", "-f", str(logs), *extra, cwd=tmp_path)
+    assert message in one_error_line(result, "python -m sb3_pgx train")
+    assert not any(path.is_file() for path in logs.rglob("*")), sorted(logs.rglob("*"))
+
+
+def test_hyperparameter_types_come_from_the_constructors_hints():
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    from sb3_pgx.common.typecheck import matches
+    from sb3_pgx.zoo import register_algorithms
+
+    register_algorithms()
+    good = {"n_steps": 64, "gamma": 1, "learning_rate": lambda progress: 1e-3, "clip_range_vf": None, "batch_size": 64.0}
+    check_hyperparameter_names("ppo", good, None, "f.yml")
+    check_hyperparameter_names("ddpg", {"train_freq": (1, "episode"), "action_noise": NormalActionNoise(0, 1)}, None, "f")
+    check_hyperparameter_names("ppg", {"arch": "shared", "policy_kwargs": {"net_arch": [8]}}, None, "f.yml")
+    for algo, key, value, allowed in [
+        ("ppo", "gamma", "0.99", "float"),
+        ("ppo", "n_epochs", 2.5, "int"),
+        ("ppo", "normalize_advantage", 1, "bool"),
+        ("ppo", "learning_rate", [1e-3], "float or callable"),
+        ("ppo", "policy_kwargs", "dict(net_arch=[8])", "dict or None"),
+        ("ddpg", "action_noise", 0.1, "ActionNoise or None"),
+        ("acktr", "n_steps", None, "int"),
+    ]:
+        with pytest.raises(CommandLineError, match=re.escape(f"hyperparameter {key!r} (in f.yml) must be {allowed}, got")):
+            check_hyperparameter_names(algo, {key: value}, None, "f.yml")
+    assert matches(3, int) and not matches(True, int) and matches(1e6, int) and not matches(1.5, int)

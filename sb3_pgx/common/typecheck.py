@@ -1,0 +1,80 @@
+"""Checks a hyperparameter's value against its constructor's type hint, so that a value of the wrong type (a string
+where SB3 wants an int, a list for a float) is reported by name before it fails somewhere deep inside training.
+
+Deliberately lenient: a hint it cannot read passes, an integral float passes for an int (YAML's ``1e6`` needs
+``!!float``, and rl-zoo3's files use it), a list passes for a tuple, and generic arguments (``dict[str, Any]``'s
+key and value types) are not checked."""
+
+from __future__ import annotations
+
+import collections.abc
+import inspect
+import numbers
+import types
+import typing
+from typing import Any
+
+from sb3_pgx.evaluate import constructors
+
+
+def constructor_types(cls: type) -> dict[str, Any]:
+    """The type hints of the keyword arguments of ``cls``'s constructors (along its MRO; the first hint wins)."""
+    hints: dict[str, Any] = {}
+    for init in constructors(cls)[0]:
+        for name, parameter in inspect.signature(init).parameters.items():
+            hint = parameter.annotation
+            if isinstance(hint, str):  # postponed annotation: resolve it where the constructor was written
+                try:
+                    hint = eval(hint, getattr(init, "__globals__", {}))
+                except Exception:  # a name imported for type checking only: no check for this one
+                    continue
+            if hint is not inspect.Parameter.empty:
+                hints.setdefault(name, hint)
+    return hints
+
+
+def describe(hint: Any) -> str:
+    """``hint`` for a message: ``int``, ``float or callable``, ..."""
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(dict.fromkeys(describe(arg) for arg in typing.get_args(hint)))
+    if hint is type(None):
+        return "None"
+    if origin is collections.abc.Callable or hint is collections.abc.Callable:
+        return "callable"
+    if origin is typing.Literal:
+        return " or ".join(repr(arg) for arg in typing.get_args(hint))
+    base = origin or hint
+    return getattr(base, "__name__", str(base))
+
+
+def matches(value: Any, hint: Any) -> bool:
+    """Whether ``value`` fits ``hint``, as far as this check looks (see the module docstring)."""
+    origin = typing.get_origin(hint)
+    if hint is Any or isinstance(hint, (str, typing.TypeVar)):
+        return True
+    if origin in (typing.Union, types.UnionType):
+        return any(matches(value, arg) for arg in typing.get_args(hint))
+    if origin is typing.Literal:
+        return value in typing.get_args(hint)
+    if hint is type(None):
+        return value is None
+    if origin is collections.abc.Callable or hint is collections.abc.Callable:
+        return callable(value)
+    if origin is type:
+        return isinstance(value, type)
+    base = origin or hint
+    if not isinstance(base, type):
+        return True  # a construct this check does not know
+    if base is bool:
+        return isinstance(value, bool)
+    if base is int:
+        integral = isinstance(value, numbers.Integral) or (isinstance(value, float) and value.is_integer())
+        return integral and not isinstance(value, bool)
+    if base is float:
+        return isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if base in (tuple, list):
+        return isinstance(value, (tuple, list))
+    if base is dict:
+        return isinstance(value, collections.abc.Mapping)
+    return isinstance(value, base)
