@@ -482,6 +482,27 @@ def remove_unstarted_run(run: TrainingRun) -> None:
                 os.rmdir(parent)
 
 
+def claim_run_folder(save_path: str, env_name: Any) -> str:
+    """Create the run folder rl-zoo3 chose (``<env>_<N>``), or the next free one if another run took it first.
+
+    rl-zoo3 picks N as one more than the highest in the folder when it starts, but creates the folder only after it
+    has read the hyperparameters: two runs started together pick the same N and write into one folder. ``mkdir``
+    either creates a folder or fails, so each run gets its own."""
+    from rl_zoo3.utils import get_latest_run_id
+
+    path = Path(save_path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    numbered = path.name.rsplit("_", 1)[-1].isdigit()  # not with --uuid, whose names do not collide
+    while True:
+        try:
+            path.mkdir()
+            return str(path)
+        except FileExistsError:
+            if not numbered:
+                raise CommandLineError(f"run folder {path} exists already; nothing is written into it") from None
+            path = path.with_name(f"{env_name}_{get_latest_run_id(str(path.parent), env_name) + 1}")
+
+
 def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
     """rl-zoo3's ExperimentManager, checking hyperparameter names and recording the progress of ``run``."""
     from rl_zoo3.exp_manager import ExperimentManager
@@ -530,12 +551,16 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             return super()._maybe_normalize(CheckFinite(env, repr(self.env_name.gym_id), run.check_finite), eval_env)
 
         def create_log_folder(self) -> None:
-            if not os.path.exists(self.save_path):
+            parent = Path(self.save_path).parent
+            while not parent.exists():
+                run.created_parents.append(str(parent))
+                parent = parent.parent
+            if not self.optimize_hyperparameters:
+                self.save_path = claim_run_folder(self.save_path, self.env_name)
+                self.params_path = f"{self.save_path}/{self.env_name}"
                 run.created_folder = self.save_path
-                parent = Path(self.save_path).parent
-                while not parent.exists():
-                    run.created_parents.append(str(parent))
-                    parent = parent.parent
+            elif not os.path.exists(self.save_path):
+                run.created_folder = self.save_path
             super().create_log_folder()
 
         def learn(self, model: Any) -> None:

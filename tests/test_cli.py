@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -214,3 +215,18 @@ def test_enjoy_loads_best_and_checkpoint_models(algo, tmp_path, capsys, monkeypa
         loaded = run_dir / ("best_model.zip" if flag[0] == "--load-best" else checkpoints[0].name)
         assert f"Loading {loaded}" in out, out[-2000:]
         assert "Episode Reward" in out, out[-2000:]
+
+
+def test_runs_started_together_each_get_their_own_folder(tmp_path):
+    """rl-zoo3 numbers a run folder when it starts and creates it later: runs started together used to share one."""
+    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", "ppo", "--env", "CartPole-v1", "-n", "128", "-f", "logs"]
+    command += ["-params", "n_steps:64", "batch_size:64", "n_envs:1"]
+    runs = [
+        subprocess.Popen([*command, "--seed", str(seed)], cwd=tmp_path, stdout=subprocess.PIPE, text=True) for seed in range(3)
+    ]
+    outputs = [process.communicate(timeout=300)[0] for process in runs]
+    assert [process.returncode for process in runs] == [0, 0, 0], outputs
+    folders = [re.search(r"Saving to (\S+)", out).group(1) for out in outputs]
+    assert sorted(folders) == [f"logs/ppo/CartPole-v1_{n}" for n in (1, 2, 3)], folders
+    for folder in folders:
+        assert (tmp_path / folder / "CartPole-v1.zip").is_file() and len(list((tmp_path / folder).glob("*.monitor.csv"))) == 1
