@@ -85,6 +85,22 @@ def saved_attributes(path: Path) -> tuple[dict[str, Any], str]:
     return data, _policy_class_name(data.get("policy_class"))
 
 
+def saved_with(path: Path) -> str:
+    """`` (saved with Stable-Baselines3 X; this is Y)`` when the zip's ``system_info.txt`` names another major
+    version of SB3 than the one installed (SB3 1.x pickled gym spaces, 2.x gymnasium's), else ``""``."""
+    import stable_baselines3
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            info = archive.read("system_info.txt").decode(errors="replace")
+    except (zipfile.BadZipFile, KeyError, OSError):
+        return ""
+    match = re.search(r"Stable-Baselines3:\s*(\d+)\.(\S+)", info)
+    if match is None or match.group(1) == stable_baselines3.__version__.split(".")[0]:
+        return ""
+    return f" (saved with Stable-Baselines3 {match.group(1)}.{match.group(2)}; this is {stable_baselines3.__version__})"
+
+
 def constructor_arguments(cls: type) -> tuple[set[str], bool]:
     """Names of the keyword arguments the constructor of ``cls`` takes, and whether that list is complete.
 
@@ -232,7 +248,7 @@ def untrusted_objects(path: Path, data: Mapping[str, Any]) -> dict[str, Any]:
         if refused is None:
             continue
         if key not in TRAINING_ONLY:
-            raise EvaluationError(f"{what} names {refused}, which is not a known class; {TRUST_HINT}")
+            raise EvaluationError(f"{what} names {refused}, which is not a known class{saved_with(path)}; {TRUST_HINT}")
         custom[key] = TRAINING_ONLY[key]
     return custom
 
@@ -274,15 +290,19 @@ def load_model(model_path: str | Path, algo: str | None = None, trust: bool = Fa
     algorithms = known_algorithms()
     attributes, policy_module = saved_attributes(path)
     custom_objects = {} if trust else untrusted_objects(path, attributes)
+    detected = detect_algorithm(attributes, policy_module, algorithms)
     if algo is None:
-        algo = detect_algorithm(attributes, policy_module, algorithms)
+        algo = detected
     elif algo not in algorithms:
         raise EvaluationError(f"unknown --algo {algo!r}; known: {', '.join(sorted(algorithms))}")
     try:
         # loaded without env (SB3 would reset it); callers check it against theirs
         return algorithms[algo].load(path, device="cpu", custom_objects=custom_objects), algo
-    except (ValueError, KeyError, AssertionError, TypeError) as error:
-        raise EvaluationError(f"cannot load {path}: {error}") from None
+    except ImportError as error:  # with trust: a pickle naming a module that is not installed
+        raise EvaluationError(f"cannot load {path}: it needs the module {error.name!r}, not installed{saved_with(path)}") from None
+    except (ValueError, KeyError, AssertionError, TypeError, AttributeError, pickle.UnpicklingError) as error:
+        hint = f"; it looks like a {detected} model (leave out --algo to detect it)" if detected != algo else ""
+        raise EvaluationError(f"cannot load {path} as {algo}: {error}{saved_with(path)}{hint}") from None
 
 
 def evaluate(

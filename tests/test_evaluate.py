@@ -305,3 +305,58 @@ def test_a_zip_with_a_lambda_schedule_loads_without_trust(tmp_path):
 
     data = json.loads(zipfile.ZipFile(tmp_path / "lambda.zip").read("data"))
     assert refused_global(base64.b64decode(data["learning_rate"][":serialized:"])) is not None  # it was a function
+
+
+def rewritten(source, target, data_change=None, info_change=None):
+    """A copy of the model zip ``source`` with its ``data`` JSON and ``system_info.txt`` changed."""
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(source) as old, zipfile.ZipFile(target, "w") as new:
+        for item in old.infolist():
+            content = old.read(item.filename)
+            if item.filename == "data" and data_change:
+                data = json.loads(content)
+                data_change(data)
+                content = json.dumps(data).encode()
+            if item.filename == "system_info.txt" and info_change:
+                content = info_change(content.decode()).encode()
+            new.writestr(item, content)
+    return target
+
+
+def pickled_global(module: str, name: str) -> str:
+    """A pickle that names ``module.name`` (which need not exist), base64-encoded as SB3 stores it."""
+    import base64
+
+    return base64.b64encode(f"c{module}\n{name}\n.".encode()).decode()
+
+
+def test_zips_of_unknown_classes_other_sb3_versions_or_another_algorithm_fail_in_one_line(ppo_zip, capsys):
+    import re
+
+    import stable_baselines3
+
+    def policy_elsewhere(data):
+        data["policy_class"][":serialized:"] = pickled_global("mypackage.policies", "MyPolicy")
+
+    def gym_space(data):  # as Stable-Baselines3 1.x saved it: a space of the gym package
+        data["observation_space"][":serialized:"] = pickled_global("gym.spaces.box", "Box")
+
+    def old_sb3(info):
+        return re.sub(r"Stable-Baselines3: \S+", "Stable-Baselines3: 1.8.0", info)
+
+    unknown = rewritten(ppo_zip, ppo_zip.with_name("unknown.zip"), policy_elsewhere)
+    old = rewritten(ppo_zip, ppo_zip.with_name("old.zip"), gym_space, old_sb3)
+    version = f"(saved with Stable-Baselines3 1.8.0; this is {stable_baselines3.__version__})"
+    cases = [
+        ([str(unknown)], "its saved 'policy_class' names mypackage.policies.MyPolicy, which is not a known class; loading"),
+        ([str(unknown), "--trust"], "cannot load " + str(unknown) + ": it needs the module 'mypackage', not installed"),
+        ([str(old)], f"its saved 'observation_space' names gym.spaces.box.Box, which is not a known class {version}"),
+        ([str(old), "--trust"], f"cannot load {old}: it needs the module 'gym', not installed {version}"),
+        ([str(ppo_zip), "--algo", "ppg"], "; it looks like a ppo model (leave out --algo to detect it)"),
+    ]
+    for args, message in cases:
+        assert evaluate_main([*args, "--env", "CartPole-v1", "--n-episodes", "1"], "evaluate") == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("evaluate: error: ") and message in lines[0], (args, lines)
