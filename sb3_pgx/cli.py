@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import sys
 import threading
@@ -453,6 +454,8 @@ class TrainingRun:
     stop_signal: int | None = None  # first SIGTERM received
     log_formats: list[str] = field(default_factory=list)  # --log-formats: SB3 logger outputs in the run folder
     check_finite: str = "error"  # --check-finite: what a NaN or infinite observation or reward does
+    resume_from: str | None = None  # --resume: the checkpoint training continues from
+    resume_statistics: str | None = None  # and the VecNormalize statistics saved with it
     optimizing: bool = False  # -optimize: trials, not one training run
 
 
@@ -503,6 +506,26 @@ def claim_run_folder(save_path: str, env_name: Any) -> str:
             path = path.with_name(f"{env_name}_{get_latest_run_id(str(path.parent), env_name) + 1}")
 
 
+@contextmanager
+def keeping_step_count(algo_class: type) -> Iterator[None]:
+    """While in the block, ``algo_class.learn`` continues ``num_timesteps`` (``reset_num_timesteps=False``), for
+    rl-zoo3's ``learn``, which calls it without. (On the class: an attribute on the model would be saved with it.)"""
+    had_own = "learn" in vars(algo_class)
+    learn = algo_class.learn  # type: ignore[attr-defined]
+
+    def learn_on(self: Any, total_timesteps: int, *args: Any, **kwargs: Any) -> Any:
+        return learn(self, total_timesteps, *args, **{**kwargs, "reset_num_timesteps": False})
+
+    algo_class.learn = learn_on  # type: ignore[attr-defined]
+    try:
+        yield
+    finally:
+        if had_own:
+            algo_class.learn = learn  # type: ignore[attr-defined]
+        else:
+            del algo_class.learn  # type: ignore[attr-defined]
+
+
 def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
     """rl-zoo3's ExperimentManager, checking hyperparameter names and recording the progress of ``run``."""
     from rl_zoo3.exp_manager import ExperimentManager
@@ -545,10 +568,27 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             return result
 
         def _maybe_normalize(self, env: VecEnv, eval_env: bool) -> VecEnv:
+            from stable_baselines3.common.vec_env import VecNormalize
+
             from sb3_pgx.common.finite import CheckFinite
 
             # below VecNormalize: an infinite reward would otherwise spoil its running variance first
-            return super()._maybe_normalize(CheckFinite(env, repr(self.env_name.gym_id), run.check_finite), eval_env)
+            env = CheckFinite(env, repr(self.env_name.gym_id), run.check_finite)
+            if run.resume_statistics is None:
+                return super()._maybe_normalize(env, eval_env)
+            # the statistics of the checkpoint (rl-zoo3 would look for the final ones of the run, if any)
+            normalized = VecNormalize.load(run.resume_statistics, env)
+            if eval_env:
+                normalized.training = normalized.norm_reward = False
+            return normalized
+
+        def create_callbacks(self) -> None:
+            from stable_baselines3.common.callbacks import CheckpointCallback
+
+            super().create_callbacks()
+            for callback in self.callbacks:  # each checkpoint gets its VecNormalize statistics, to resume from
+                if isinstance(callback, CheckpointCallback):
+                    callback.save_vecnormalize = True
 
         def create_log_folder(self) -> None:
             parent = Path(self.save_path).parent
@@ -564,6 +604,15 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             super().create_log_folder()
 
         def learn(self, model: Any) -> None:
+            if run.resume_from is not None:  # continue the step count up to the run's budget
+                remaining = self.n_timesteps - model.num_timesteps
+                if remaining <= 0:
+                    raise CommandLineError(
+                        f"--resume: {run.resume_from} has trained {model.num_timesteps} steps already, the whole budget "
+                        f"of {self.n_timesteps} (-n sets a larger one)"
+                    )
+                print(f"Resuming at {model.num_timesteps} steps: {remaining} to go")
+                self.n_timesteps = remaining
             if run.log_formats:  # SB3 keeps a logger set before learn() instead of making its stdout-only default
                 from stable_baselines3.common.logger import configure
 
@@ -571,7 +620,8 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             run.learning = True
             # the zoo's learn returns on KeyboardInterrupt (Ctrl-C, or SIGTERM below), so that the model is saved; one
             # that arrives while it closes the envs after training is suppressed here, for the same reason
-            with suppress(KeyboardInterrupt):
+            continuing = keeping_step_count(type(model)) if run.resume_from is not None else nullcontext()
+            with suppress(KeyboardInterrupt), continuing:
                 super().learn(model)
             run.finishing = True
 
@@ -734,6 +784,28 @@ def model_path_with_fallback(
     return f"{kind}-{algo}-{env_name}", str(model), str(log_path)
 
 
+def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None]:
+    """The checkpoint ``--resume`` continues from (a checkpoint zip, or the latest ``rl_model_<N>_steps.zip`` of a run
+    folder) and the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``), if any."""
+    if _option(argv, "-i", "--trained-agent"):
+        raise CommandLineError("give --resume or -i/--trained-agent, not both")
+    if any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv):
+        raise CommandLineError("--resume continues a training run; it does not go with -optimize")
+    path = Path(resume)
+    if path.is_dir():
+        checkpoints = sorted(path.glob("rl_model_*_steps.zip"), key=_checkpoint_steps)
+        if not checkpoints:
+            raise CommandLineError(f"--resume: no checkpoint rl_model_<N>_steps.zip in {path} (train with --save-freq)")
+        path = checkpoints[-1]
+    elif not (path.is_file() and path.suffix == ".zip"):
+        raise CommandLineError(f"--resume {resume!r} is neither a run folder nor a model .zip file")
+    statistics = None
+    if re.fullmatch(r"rl_model_\d+_steps\.zip", path.name):
+        candidate = path.with_name(f"rl_model_vecnormalize_{_checkpoint_steps(path)}_steps.pkl")
+        statistics = str(candidate) if candidate.is_file() else None
+    return str(path), statistics
+
+
 def train(argv: Sequence[str], prog: str) -> None:
     """rl-zoo3's ``train`` with our checks, stopping on SIGTERM, and no run folder left by a run that never started."""
     import rl_zoo3.train
@@ -745,11 +817,16 @@ def train(argv: Sequence[str], prog: str) -> None:
     argv, check_finite = split_option(argv, "--check-finite")
     if check_finite not in (None, *CHECK_FINITE_MODES):
         raise CommandLineError(f"--check-finite: {check_finite!r} is not one of {', '.join(CHECK_FINITE_MODES)}")
+    argv, resume = split_option(argv, "--resume")
+    resume_from, resume_statistics = (None, None) if resume is None else resume_point(resume, argv)
+    if resume_from is not None:
+        argv = [*argv, "-i", resume_from]
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
     optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
     run = TrainingRun(optimizing=optimizing, log_formats=log_formats, check_finite=check_finite or "error")
+    run.resume_from, run.resume_statistics = resume_from, resume_statistics
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]

@@ -1,0 +1,134 @@
+"""Training killed with SIGKILL resumes from its last checkpoint: real ``python -m sb3_pgx train`` processes.
+
+Each cell of the matrix (five algorithms, with and without VecNormalize) trains with frequent checkpoints, is killed
+twice at a random moment after a checkpoint of the current process exists, and is resumed each time with ``--resume
+RUN_FOLDER``; the last process must finish the budget. After every kill, every zip left behind must load. The
+resumed run must continue the step count (checkpoint names and the final ``num_timesteps``) and the VecNormalize
+statistics (their observation count keeps growing from the checkpoint's instead of starting again). Resuming twice
+from one checkpoint with the same seed must give the same final weights: what a resumed run does depends only on the
+checkpoint and the seed. It does not equal the run that was never killed: the environments restart their episodes,
+the random streams are seeded again and the rollout in progress is collected again (see docs/reliability.md).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import pickle
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch as th
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_pgx.zoo import ZOO_ALGOS
+
+BUDGET = 3000
+SAVE_FREQ = 250  # steps per env between checkpoints
+#: (algo, env, hyperparameters): small rollouts, so that a few seconds hold several checkpoints
+CELLS = {
+    "ppg": ("CartPole-v1", ["n_steps:128", "batch_size:64", "aux_batch_size:64", "n_policy_iterations:2"]),
+    "ppo_kl": ("Pendulum-v1", ["n_steps:128", "batch_size:64"]),
+    "trpo_kfold": ("CartPole-v1", ["n_steps:128", "batch_size:64", "n_folds:2"]),
+    "npg": ("Pendulum-v1", ["n_steps:128", "batch_size:64"]),
+    "acktr": ("CartPole-v1", ["n_steps:16"]),
+}
+KILLS_PER_CELL = 2
+
+
+def train(algo: str, tmp_path: Path, *extra: str) -> subprocess.Popen:
+    env, params = CELLS[algo]
+    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", algo, "--env", env, "-n", str(BUDGET), "--seed", "3"]
+    command += ["--save-freq", str(SAVE_FREQ), "-f", "logs", "-params", "n_envs:2", *params, *extra]
+    log = (tmp_path / "train.out").open("a")
+    return subprocess.Popen(command, cwd=tmp_path, stdout=log, stderr=subprocess.STDOUT, text=True)
+
+
+def run_folders(tmp_path: Path, algo: str) -> list[Path]:
+    env = CELLS[algo][0]
+    folders = (tmp_path / "logs" / algo).glob(f"{env}_*")
+    return sorted(folders, key=lambda folder: int(folder.name.rsplit("_", 1)[1]))
+
+
+def checkpoint_steps(folder: Path) -> list[int]:
+    return sorted(int(re.search(r"_(\d+)_steps", p.name).group(1)) for p in folder.glob("rl_model_*_steps.zip"))
+
+
+def kill_after_a_checkpoint(process: subprocess.Popen, tmp_path: Path, algo: str, n_folders: int) -> None:
+    """SIGKILL ``process`` at a random moment once the run folder it made holds a checkpoint."""
+    deadline = time.monotonic() + 300
+    while not (len(folders := run_folders(tmp_path, algo)) > n_folders and checkpoint_steps(folders[-1])):
+        assert process.poll() is None, (tmp_path / "train.out").read_text()[-3000:]
+        assert time.monotonic() < deadline, "no checkpoint"
+        time.sleep(0.05)
+    time.sleep(random.uniform(0.0, 0.5))
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait(timeout=60)
+
+
+def statistics(path: Path) -> VecNormalize:
+    with path.open("rb") as file:
+        return pickle.load(file)
+
+
+def assert_every_zip_loads(folder: Path, algo: str) -> None:
+    for path in folder.glob("*.zip"):
+        ZOO_ALGOS[algo].load(path, device="cpu")
+    for path in folder.rglob("*vecnormalize*.pkl"):
+        assert isinstance(statistics(path), VecNormalize)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("normalize", [False, True], ids=["raw", "vecnormalize"])
+@pytest.mark.parametrize("algo", list(CELLS))
+def test_killed_training_resumes_from_its_last_checkpoint(algo: str, normalize: bool, tmp_path: Path) -> None:
+    extra = ["normalize:True"] if normalize else []
+    process = train(algo, tmp_path, *extra)
+    resumed_at: list[int] = []
+    for kill in range(KILLS_PER_CELL):
+        kill_after_a_checkpoint(process, tmp_path, algo, n_folders=kill)
+        assert process.returncode == -signal.SIGKILL
+        killed = run_folders(tmp_path, algo)[-1]
+        assert_every_zip_loads(killed, algo)  # atomic saves: no half-written file, whenever the kill came
+        resumed_at.append(checkpoint_steps(killed)[-1])
+        process = train(algo, tmp_path, *extra, "--resume", str(killed.relative_to(tmp_path)))
+    assert process.wait(timeout=600) == 0, (tmp_path / "train.out").read_text()[-3000:]
+
+    output = (tmp_path / "train.out").read_text()
+    assert re.findall(r"Resuming at (\d+) steps", output) == [str(steps) for steps in resumed_at]
+    folders = run_folders(tmp_path, algo)
+    assert len(folders) == KILLS_PER_CELL + 1
+    final_folder = folders[-1]
+    env = CELLS[algo][0]
+    final = ZOO_ALGOS[algo].load(final_folder / f"{env}.zip", device="cpu")
+    rollout = 2 * int(CELLS[algo][1][0].split(":")[1])
+    assert BUDGET <= final.num_timesteps < BUDGET + rollout
+    for before, after in itertools.pairwise(folders):  # each run's checkpoints continue the count before it
+        assert checkpoint_steps(after)[:1] > checkpoint_steps(before)[-1:] or not checkpoint_steps(after)
+    if normalize:  # the statistics went on from the checkpoint's (fresh ones would count only the steps since)
+        start = resumed_at[-1]
+        at_start = statistics(folders[-2] / f"rl_model_vecnormalize_{start}_steps.pkl").obs_rms.count
+        at_end = statistics(final_folder / env / "vecnormalize.pkl").obs_rms.count
+        assert at_end >= at_start + (final.num_timesteps - start) and at_start >= start
+
+
+def test_a_resumed_run_depends_only_on_its_checkpoint_and_seed(tmp_path: Path) -> None:
+    """Two runs resumed from one checkpoint with the same seed end with the same weights, bit for bit."""
+    algo = "ppg"
+    process = train(algo, tmp_path)
+    kill_after_a_checkpoint(process, tmp_path, algo, n_folders=0)
+    killed = run_folders(tmp_path, algo)[0]
+    checkpoint = killed / f"rl_model_{checkpoint_steps(killed)[-1]}_steps.zip"
+    finals = []
+    for _ in range(2):
+        assert train(algo, tmp_path, "--resume", str(checkpoint.relative_to(tmp_path))).wait(timeout=600) == 0
+        finals.append(ZOO_ALGOS[algo].load(run_folders(tmp_path, algo)[-1] / "CartPole-v1.zip", device="cpu"))
+    first, second = (model.policy.state_dict() for model in finals)
+    assert all(th.equal(first[name], second[name]) for name in first)
+    assert finals[0].num_timesteps == finals[1].num_timesteps >= BUDGET
