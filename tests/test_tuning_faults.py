@@ -3,8 +3,9 @@
 A worker is killed while its trial runs; two workers (one of them the restarted one) then share the study with
 ``--heartbeat-interval``. The killed trial must end FAIL (not RUNNING for ever), the study must still reach its
 ``--max-total-trials`` COMPLETE trials, no trial may be counted twice, and the best trial must train again through
-``--trial-id``. Without heartbeats the killed trial stays RUNNING and rl-zoo3 counts it, so the study ends one
-COMPLETE trial short (checked by hand when this test was written; too slow to run twice here).
+``--trial-id``. Without heartbeats the same kill leaves the killed trial RUNNING for good and rl-zoo3 counts it: the
+study ends with 2 of its 3 COMPLETE trials, on both storages (measured with the helpers below; too slow to run here
+as well).
 """
 
 from __future__ import annotations
