@@ -406,7 +406,7 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
 
     from rl_zoo3 import ALGOS
 
-    from sb3_pgx.common.typecheck import constructor_types, describe, matches
+    from sb3_pgx.common.typecheck import as_hinted, constructor_types, describe, matches
     from sb3_pgx.evaluate import constructor_arguments
 
     algo_class = ALGOS[algo]
@@ -426,13 +426,15 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
             problems.append(f"unknown hyperparameter {key!r} for {algo} ({where}); {hint}")
         elif key in types and not matches(value, types[key]):
             problems.append(f"hyperparameter {key!r} ({where}) must be {describe(types[key])}, got {value!r}")
+        elif key in types:
+            hyperparams[key] = as_hinted(value, types[key])
     if problems:
         raise CommandLineError("; ".join(problems))
 
 
 def check_zoo_keys(hyperparams: dict[str, Any], custom: dict[str, Any] | None, config: str) -> None:
-    """Raise :class:`CommandLineError` for an ``n_timesteps`` or ``n_envs`` that rl-zoo3 cannot read as a count
-    (it calls ``int()`` on them, whose message would not name the key)."""
+    """Raise :class:`CommandLineError` for an ``n_timesteps`` or ``n_envs`` that is not a count (rl-zoo3 would fail
+    with a message that does not name the key), and turn an integral float such as ``1e6`` into an int."""
     for key, minimum in (("n_timesteps", 0), ("n_envs", 1)):
         value = hyperparams.get(key)
         if value is None:
@@ -441,6 +443,7 @@ def check_zoo_keys(hyperparams: dict[str, Any], custom: dict[str, Any] | None, c
         if not integral or value < minimum:
             where = "in -params" if custom and key in custom else f"in {config}"
             raise CommandLineError(f"{key!r} ({where}) must be a whole number >= {minimum}, got {value!r}")
+        hyperparams[key] = int(value)
 
 
 @dataclass
@@ -575,6 +578,12 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             # below VecNormalize: an infinite reward would otherwise spoil its running variance first
             env = CheckFinite(env, repr(self.env_name.gym_id), run.check_finite)
             if run.resume_statistics is None:
+                if run.resume_from is not None and self.normalize and not eval_env:
+                    print(
+                        f"warning: no VecNormalize statistics saved with {run.resume_from}; the run's final ones "
+                        "if there are any, else fresh ones",
+                        file=sys.stderr,
+                    )
                 return super()._maybe_normalize(env, eval_env)
             # the statistics of the checkpoint (rl-zoo3 would look for the final ones of the run, if any)
             normalized = VecNormalize.load(run.resume_statistics, env)
@@ -834,7 +843,11 @@ def train(argv: Sequence[str], prog: str) -> None:
     if heartbeat_interval is not None:
         from sb3_pgx.common.heartbeat import studies_with_heartbeats
 
-        heartbeats = studies_with_heartbeats(heartbeat_interval)
+        max_trials = _option(argv, "--max-total-trials")
+        # (a bad value is rl-zoo3's parser's to report)
+        heartbeats = studies_with_heartbeats(
+            heartbeat_interval, int(max_trials) if max_trials and max_trials.isdigit() else None
+        )
     try:
         with sigterm_stops_training(run, prog), help_notes(prog, "train", argv), heartbeats:
             rl_zoo3.train.train()

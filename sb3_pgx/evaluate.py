@@ -299,7 +299,9 @@ def load_model(model_path: str | Path, algo: str | None = None, trust: bool = Fa
         # loaded without env (SB3 would reset it); callers check it against theirs
         return algorithms[algo].load(path, device="cpu", custom_objects=custom_objects), algo
     except ImportError as error:  # with trust: a pickle naming a module that is not installed
-        needs = f"it needs the module {error.name!r}, not installed"
+        needs = (
+            f"it needs the module {error.name!r}, not installed" if error.name else f"it needs what is not installed ({error})"
+        )
         raise EvaluationError(f"cannot load {path}: {needs}{saved_with(path)}") from None
     except (ValueError, KeyError, AssertionError, TypeError, AttributeError, pickle.UnpicklingError) as error:
         hint = f"; it looks like a {detected} model (leave out --algo to detect it)" if detected != algo else ""

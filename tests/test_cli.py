@@ -230,3 +230,14 @@ def test_runs_started_together_each_get_their_own_folder(tmp_path):
     assert sorted(folders) == [f"logs/ppo/CartPole-v1_{n}" for n in (1, 2, 3)], folders
     for folder in folders:
         assert (tmp_path / folder / "CartPole-v1.zip").is_file() and len(list((tmp_path / folder).glob("*.monitor.csv"))) == 1
+
+
+def test_a_run_folder_taken_meanwhile_is_not_written_into(tmp_path):
+    from sb3_pgx.cli import claim_run_folder
+
+    taken = tmp_path / "ppo" / "CartPole-v1_1"
+    taken.mkdir(parents=True)
+    (taken / "CartPole-v1.zip").write_bytes(b"another run's model")
+    assert claim_run_folder(str(taken), "CartPole-v1") == str(tmp_path / "ppo" / "CartPole-v1_2")
+    assert (taken / "CartPole-v1.zip").read_bytes() == b"another run's model"
+    assert claim_run_folder(str(tmp_path / "ppo" / "CartPole-v1_3"), "CartPole-v1").endswith("CartPole-v1_3")

@@ -219,3 +219,7 @@ def test_hyperparameter_types_come_from_the_constructors_hints():
         with pytest.raises(CommandLineError, match=re.escape(f"hyperparameter {key!r} (in f.yml) must be {allowed}, got")):
             check_hyperparameter_names(algo, {key: value}, None, "f.yml")
     assert matches(3, int) and not matches(True, int) and matches(1e6, int) and not matches(1.5, int)
+    floats = {"n_steps": 64.0, "gamma": 1.0, "batch_size": 32.0}  # YAML's 1e6 needs !!float, and gives a float
+    check_hyperparameter_names("ppo", floats, None, "f.yml")
+    assert floats == {"n_steps": 64, "gamma": 1.0, "batch_size": 32}
+    assert [type(value) for value in floats.values()] == [int, float, int]

@@ -83,10 +83,22 @@ def test_warn_mode_warns_once_per_kind_and_counts_and_off_is_silent(recwarn):
     assert env.nonfinite_counts == {"observation": 0, "reward": 2}
     off = CheckFinite(make_vec_env(lambda: Spoilt("observation", np.nan, 1), n_envs=1), on_nonfinite="off")
     off.reset()
-    off.step(np.zeros(1, dtype=int))
-    assert off.nonfinite_counts["observation"] == 0 and not [w for w in recwarn if "off" in str(w.message)]
+    recwarn.clear()
+    obs, _, _, _ = off.step(np.zeros(1, dtype=int))
+    assert np.isnan(obs).all() and off.nonfinite_counts["observation"] == 0
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
     with pytest.raises(ValueError, match="on_nonfinite must be one of"):
         CheckFinite(off.venv, on_nonfinite="ignore")
+
+
+def test_a_nan_inside_a_dict_observation_is_found():
+    from tests.envs import ToyEnv
+
+    env = CheckFinite(make_vec_env(lambda: ToyEnv(obs_kind="dict"), n_envs=2), env_id="'Toy'")
+    obs = env.reset()
+    obs["vec"][1, 2] = np.nan
+    with pytest.raises(NonFiniteError, match=r"env 'Toy' returned a non-finite observation at step 0 \(step 0 of sub-env 1"):
+        env._check("observation", obs, "")
 
 
 def test_finite_envs_pass_and_integer_or_dict_observations_are_checked_by_kind():

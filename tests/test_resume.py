@@ -29,7 +29,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_pgx.zoo import ZOO_ALGOS
 
-BUDGET = 3000
+BUDGET = 4000
 SAVE_FREQ = 250  # steps per env between checkpoints
 #: (algo, env, hyperparameters): small rollouts, so that a few seconds hold several checkpoints
 CELLS = {
@@ -61,13 +61,15 @@ def checkpoint_steps(folder: Path) -> list[int]:
 
 
 def kill_after_a_checkpoint(process: subprocess.Popen, tmp_path: Path, algo: str, n_folders: int) -> None:
-    """SIGKILL ``process`` at a random moment once the run folder it made holds a checkpoint."""
+    """SIGKILL ``process`` at a random moment once the run folder it made holds its first or second checkpoint (so
+    that it has not finished the budget yet)."""
     deadline = time.monotonic() + 300
-    while not (len(folders := run_folders(tmp_path, algo)) > n_folders and checkpoint_steps(folders[-1])):
+    wanted = random.choice([1, 2])
+    while not (len(folders := run_folders(tmp_path, algo)) > n_folders and len(checkpoint_steps(folders[-1])) >= wanted):
         assert process.poll() is None, (tmp_path / "train.out").read_text()[-3000:]
         assert time.monotonic() < deadline, "no checkpoint"
-        time.sleep(0.05)
-    time.sleep(random.uniform(0.0, 0.5))
+        time.sleep(0.02)
+    time.sleep(random.uniform(0.0, 0.2))
     os.kill(process.pid, signal.SIGKILL)
     process.wait(timeout=60)
 
@@ -78,9 +80,11 @@ def statistics(path: Path) -> VecNormalize:
 
 
 def assert_every_zip_loads(folder: Path, algo: str) -> None:
-    for path in folder.glob("*.zip"):
+    """Every model and statistics file the run left: not the temporary file of a save the kill cut short (hidden,
+    never renamed into place)."""
+    for path in folder.glob("[!.]*.zip"):
         ZOO_ALGOS[algo].load(path, device="cpu")
-    for path in folder.rglob("*vecnormalize*.pkl"):
+    for path in folder.rglob("[!.]*vecnormalize*.pkl"):
         assert isinstance(statistics(path), VecNormalize)
 
 

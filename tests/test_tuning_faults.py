@@ -23,7 +23,7 @@ from sb3_pgx.common.heartbeat import HEARTBEAT_ATTR, JournalHeartbeatStorage, he
 from tests.test_tuning import TRIAL_ARGS, assert_trial_config, cli, load_study, retrain, storage_url
 
 MAX_TOTAL_TRIALS = 3
-HEARTBEAT = "2"  # seconds; a trial silent for 4 s is stale
+HEARTBEAT = "3"  # seconds; a trial silent for 6 s is stale
 
 
 def worker(url: str, seed: int, tmp_path: Path, *extra: str) -> subprocess.Popen:
@@ -72,9 +72,10 @@ def test_a_killed_workers_trial_fails_and_the_study_still_completes(kind: str, t
     assert states[killed] == optuna.trial.TrialState.FAIL
     assert list(states.values()).count(optuna.trial.TrialState.RUNNING) == 0
     complete = [n for n, state in states.items() if state == optuna.trial.TrialState.COMPLETE]
-    assert len(complete) == MAX_TOTAL_TRIALS, states
+    # (two workers finishing together may both have started one more trial: rl-zoo3 stops them at the next check)
+    assert MAX_TOTAL_TRIALS <= len(complete) <= MAX_TOTAL_TRIALS + 1, states
+    assert list(states.values()).count(optuna.trial.TrialState.FAIL) == 1  # the killed trial cost one trial, no more
     assert sorted(states) == list(range(len(states)))  # each trial once
-    assert len(states) == MAX_TOTAL_TRIALS + 1  # the killed trial cost one trial, nothing more
     best = study.best_trial
     assert_trial_config(retrain(url, best.number, tmp_path), best)
 
@@ -112,3 +113,25 @@ def test_opening_a_study_with_heartbeats_fails_its_stale_trials(tmp_path: Path) 
     assert [t.state for t in reopened.trials] == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL]
     assert isinstance(reopened._storage, JournalHeartbeatStorage)
     assert optuna.create_study is not None and "with_heartbeats" not in optuna.create_study.__name__  # put back
+
+
+@pytest.mark.filterwarnings("ignore:Heartbeat of storage is supposed to be used with Study.optimize")
+def test_a_worker_restarted_at_once_waits_for_the_dead_trial_to_go_stale(tmp_path: Path) -> None:
+    """1 COMPLETE and a trial whose worker died a moment ago, with --max-total-trials 2: rl-zoo3 would count 2 and
+    stop; opening the study waits one grace period, fails the dead trial, and the count is 1 again."""
+    url = str(tmp_path / "study.log")
+    study = optuna.create_study(storage=heartbeat_storage(url, 1), study_name="s")
+    study.tell(study.ask(), 1.0)
+    dead = study.ask()
+    study._storage.record_heartbeat(dead._trial_id)  # its last beat: now
+    started = time.monotonic()
+    with studies_with_heartbeats(1, max_trials=2):
+        reopened = optuna.create_study(storage=url, study_name="s", load_if_exists=True)
+        callback = optuna.study.MaxTrialsCallback(
+            2, states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING)
+        )
+        callback(reopened, reopened.trials[0])  # the count after a trial: settled first, so the study goes on
+    assert time.monotonic() - started >= 2  # the grace period
+    assert [t.state for t in reopened.trials] == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL]
+    assert not reopened._stop_flag
+    assert optuna.study.MaxTrialsCallback.__call__.__name__ == "__call__"  # put back

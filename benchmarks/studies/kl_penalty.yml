@@ -14,4 +14,5 @@ evaluation: {freq: 20000, episodes: 5}
 reference: ppo
 thresholds: {LunarLander-v3: 200, Hopper-v5: 1000, Walker2d-v5: 1000, HalfCheetah-v5: 1500}
 random_scores: {LunarLander-v3: -191.0, Hopper-v5: 17.0, Walker2d-v5: 1.9, HalfCheetah-v5: -277.8}  # benchmarks/random_scores.py, 100 episodes
+headline: [kl01]
 report: [comparison, {script: kl_trace.py, args: [--name, kl_penalty]}]

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from typing import Any
 
@@ -20,6 +20,7 @@ import optuna
 from optuna.storages import BaseStorage, JournalStorage, RDBStorage
 from optuna.storages._heartbeat import BaseHeartbeat
 from optuna.storages.journal import JournalFileBackend
+from optuna.study import MaxTrialsCallback
 from optuna.trial import FrozenTrial, TrialState
 
 HEARTBEAT_ATTR = "sb3_pgx:heartbeat"  # seconds since the epoch at the trial's last heartbeat
@@ -72,12 +73,41 @@ def heartbeat_storage(storage: str, heartbeat_interval: int) -> BaseStorage:
     return RDBStorage(storage, heartbeat_interval=heartbeat_interval)
 
 
+def fail_stale_trials(study: optuna.Study) -> None:
+    """Optuna's ``fail_stale_trials`` (experimental in Optuna; its warning is silenced here)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        optuna.storages.fail_stale_trials(study)
+
+
+def settle_running_trials(study: optuna.Study, max_trials: int | None, counted: Sequence[TrialState]) -> None:
+    """Fail the stale trials of ``study``; if its RUNNING trials would still make rl-zoo3 stop at ``max_trials``
+    although fewer are finished, wait one grace period and fail the stale ones again.
+
+    rl-zoo3 counts RUNNING trials towards ``--max-total-trials`` (when a worker opens the study and after each of its
+    trials), so a worker killed moments ago would still count; after a grace period its trial is stale for sure,
+    while a live worker's has had a heartbeat."""
+    fail_stale_trials(study)
+    if max_trials is None:
+        return
+    finished = [state for state in counted if state != TrialState.RUNNING]
+    n_finished = len(study.get_trials(deepcopy=False, states=finished))
+    n_running = len(study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)))
+    if TrialState.RUNNING in counted and n_running and n_finished < max_trials <= n_finished + n_running:
+        storage = study._storage
+        time.sleep(getattr(storage, "grace_period", None) or 2 * (storage.get_heartbeat_interval() or 0))  # type: ignore[attr-defined]
+        fail_stale_trials(study)
+
+
 @contextmanager
-def studies_with_heartbeats(heartbeat_interval: int) -> Iterator[None]:
+def studies_with_heartbeats(heartbeat_interval: int, max_trials: int | None = None) -> Iterator[None]:
     """While in the block, ``optuna.create_study`` (which rl-zoo3's tuning calls with the ``--storage`` text) opens
-    the storage with heartbeats and fails the study's stale trials before returning it, so that a restarted worker
-    does not count a dead worker's trial as running."""
+    the storage with heartbeats, and the study's stale trials are failed (:func:`settle_running_trials`) before
+    rl-zoo3 counts the trials towards ``max_trials`` (``--max-total-trials``): when it opens the study and in
+    Optuna's ``MaxTrialsCallback``. A dead worker's trial then counts neither as running nor as finished."""
     create_study = optuna.create_study
+    max_trials_callback = MaxTrialsCallback.__call__
+    zoo_counts = (TrialState.COMPLETE, TrialState.RUNNING, TrialState.PRUNED)  # what rl-zoo3 counts
 
     def create_with_heartbeats(*args: Any, storage: Any = None, **kwargs: Any) -> optuna.Study:
         if isinstance(storage, JournalStorage) and not isinstance(storage, BaseHeartbeat):
@@ -85,13 +115,18 @@ def studies_with_heartbeats(heartbeat_interval: int) -> Iterator[None]:
         elif isinstance(storage, str):
             storage = heartbeat_storage(storage, heartbeat_interval)
         study = create_study(*args, storage=storage, **kwargs)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-            optuna.storages.fail_stale_trials(study)
+        settle_running_trials(study, max_trials, zoo_counts)
         return study
 
+    def count_after_settling(self: MaxTrialsCallback, study: optuna.Study, trial: FrozenTrial) -> None:
+        counted = tuple(state for state in TrialState if self._states is None or state in self._states)
+        settle_running_trials(study, self._n_trials, counted)
+        max_trials_callback(self, study, trial)
+
     optuna.create_study = create_with_heartbeats  # type: ignore[assignment]
+    MaxTrialsCallback.__call__ = count_after_settling  # type: ignore[method-assign]
     try:
         yield
     finally:
         optuna.create_study = create_study
+        MaxTrialsCallback.__call__ = max_trials_callback  # type: ignore[method-assign]

@@ -78,3 +78,11 @@ def matches(value: Any, hint: Any) -> bool:
     if base is dict:
         return isinstance(value, collections.abc.Mapping)
     return isinstance(value, base)
+
+
+def as_hinted(value: Any, hint: Any) -> Any:
+    """``value``, or ``int(value)`` for an integral float where ``hint`` takes an int but no float (``n_steps: 2e3``
+    passes the check, and SB3 would fail on the float)."""
+    if isinstance(value, float) and value.is_integer() and matches(value, hint) and not matches(0.5, hint):
+        return int(value)
+    return value
