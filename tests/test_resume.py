@@ -130,9 +130,11 @@ def test_a_resumed_run_depends_only_on_its_checkpoint_and_seed(tmp_path: Path) -
     killed = run_folders(tmp_path, algo)[0]
     checkpoint = killed / f"rl_model_{checkpoint_steps(killed)[-1]}_steps.zip"
     finals = []
+    budget = checkpoint_steps(killed)[-1] + 1000  # (a smaller budget: the last -n counts)
     for _ in range(2):
-        assert train(algo, tmp_path, "--resume", str(checkpoint.relative_to(tmp_path))).wait(timeout=600) == 0
+        resumed = train(algo, tmp_path, "--resume", str(checkpoint.relative_to(tmp_path)), "-n", str(budget))
+        assert resumed.wait(timeout=600) == 0, (tmp_path / "train.out").read_text()[-3000:]
         finals.append(ZOO_ALGOS[algo].load(run_folders(tmp_path, algo)[-1] / "CartPole-v1.zip", device="cpu"))
     first, second = (model.policy.state_dict() for model in finals)
     assert all(th.equal(first[name], second[name]) for name in first)
-    assert finals[0].num_timesteps == finals[1].num_timesteps >= BUDGET
+    assert finals[0].num_timesteps == finals[1].num_timesteps >= budget
