@@ -197,9 +197,15 @@ def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
     return [arg for i, arg in enumerate(argv) if i not in taken], formats
 
 
-def split_option(argv: Sequence[str], name: str) -> tuple[list[str], str | None]:
+def is_tuning(argv: Sequence[str]) -> bool:
+    """Whether ``argv`` asks rl-zoo3 for hyperparameter tuning (``-optimize``)."""
+    return any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
+
+
+def split_option(argv: Sequence[str], name: str, choices: Sequence[str] = ()) -> tuple[list[str], str | None]:
     """Take a one-value flag of ours (``name VALUE`` or ``name=VALUE``; rl-zoo3 does not know it) out of ``argv``:
-    (the rest, the value of its last occurrence or None)."""
+    (the rest, the value of its last occurrence or None). With ``choices``, any other value is a
+    :class:`CommandLineError`."""
     rest: list[str] = []
     value = None
     args = iter(argv)
@@ -212,6 +218,8 @@ def split_option(argv: Sequence[str], name: str) -> tuple[list[str], str | None]
             value = arg[len(name) + 1 :]
         else:
             rest.append(arg)
+    if choices and value is not None and value not in choices:
+        raise CommandLineError(f"{name}: {value!r} is not one of {', '.join(choices)}")
     return rest, value
 
 
@@ -224,7 +232,7 @@ def split_heartbeat_interval(argv: Sequence[str]) -> tuple[list[str], int | None
         seconds = positive_int(value)
     except argparse.ArgumentTypeError as error:
         raise CommandLineError(f"--heartbeat-interval: {error}") from None
-    if not any(arg in ("-optimize", "--optimize-hyperparameters") for arg in rest) or _option(rest, "--storage") is None:
+    if not is_tuning(rest) or _option(rest, "--storage") is None:
         raise CommandLineError("--heartbeat-interval is for tuning: it needs -optimize and --storage")
     return rest, seconds
 
@@ -301,8 +309,7 @@ def create_shared_study(argv: Sequence[str], attempts: int = 6) -> None:
     worker holds the schema half-made, lets any number of workers start together. Journal files need none of this.
     """
     storage, study_name = _option(argv, "--storage"), _option(argv, "--study-name")
-    optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
-    if not optimizing or storage is None or study_name is None or storage.endswith(".log"):
+    if not is_tuning(argv) or storage is None or study_name is None or storage.endswith(".log"):
         return
     import random
     import time
@@ -406,8 +413,7 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
 
     from rl_zoo3 import ALGOS
 
-    from sb3_pgx.common.typecheck import as_hinted, constructor_types, describe, matches
-    from sb3_pgx.evaluate import constructor_arguments
+    from sb3_pgx.common.typecheck import as_hinted, constructor_arguments, constructor_types, describe, matches
 
     algo_class = ALGOS[algo]
     accepted, complete = constructor_arguments(algo_class)
@@ -435,15 +441,16 @@ def check_hyperparameter_names(algo: str, hyperparams: dict[str, Any], custom: d
 def check_zoo_keys(hyperparams: dict[str, Any], custom: dict[str, Any] | None, config: str) -> None:
     """Raise :class:`CommandLineError` for an ``n_timesteps`` or ``n_envs`` that is not a count (rl-zoo3 would fail
     with a message that does not name the key), and turn an integral float such as ``1e6`` into an int."""
+    from sb3_pgx.common.typecheck import as_hinted, matches
+
     for key, minimum in (("n_timesteps", 0), ("n_envs", 1)):
         value = hyperparams.get(key)
         if value is None:
             continue
-        integral = isinstance(value, (int, float)) and not isinstance(value, bool) and float(value).is_integer()
-        if not integral or value < minimum:
+        if not matches(value, int) or value < minimum:
             where = "in -params" if custom and key in custom else f"in {config}"
             raise CommandLineError(f"{key!r} ({where}) must be a whole number >= {minimum}, got {value!r}")
-        hyperparams[key] = int(value)
+        hyperparams[key] = as_hinted(value, int)
 
 
 @dataclass
@@ -798,7 +805,7 @@ def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None]:
     folder) and the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``), if any."""
     if _option(argv, "-i", "--trained-agent"):
         raise CommandLineError("give --resume or -i/--trained-agent, not both")
-    if any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv):
+    if is_tuning(argv):
         raise CommandLineError("--resume continues a training run; it does not go with -optimize")
     path = Path(resume)
     if path.is_dir():
@@ -823,9 +830,7 @@ def train(argv: Sequence[str], prog: str) -> None:
     argv, heartbeat_interval = split_heartbeat_interval(argv)
     from sb3_pgx.common.finite import CHECK_FINITE_MODES
 
-    argv, check_finite = split_option(argv, "--check-finite")
-    if check_finite not in (None, *CHECK_FINITE_MODES):
-        raise CommandLineError(f"--check-finite: {check_finite!r} is not one of {', '.join(CHECK_FINITE_MODES)}")
+    argv, check_finite = split_option(argv, "--check-finite", CHECK_FINITE_MODES)
     argv, resume = split_option(argv, "--resume")
     resume_from, resume_statistics = (None, None) if resume is None else resume_point(resume, argv)
     if resume_from is not None:
@@ -833,9 +838,13 @@ def train(argv: Sequence[str], prog: str) -> None:
     check_train_arguments(argv)
     patch_zoo_trial_zero_and_eval_env_kwargs()
     create_shared_study(argv)
-    optimizing = any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
-    run = TrainingRun(optimizing=optimizing, log_formats=log_formats, check_finite=check_finite or "error")
-    run.resume_from, run.resume_statistics = resume_from, resume_statistics
+    run = TrainingRun(
+        optimizing=is_tuning(argv),
+        log_formats=log_formats,
+        check_finite=check_finite or "error",
+        resume_from=resume_from,
+        resume_statistics=resume_statistics,
+    )
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]
     sys.argv = [prog, *with_default_num_threads(with_default_conf_file(argv))]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import base64
-import inspect
 import json
 import pickle
 import pickletools
@@ -21,6 +20,8 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import check_for_correct_spaces
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, VecVideoRecorder
+
+from sb3_pgx.common.typecheck import constructor_arguments
 
 # constructor arguments that say nothing about which algorithm saved a zip
 _GENERIC = {
@@ -99,34 +100,6 @@ def saved_with(path: Path) -> str:
     if match is None or match.group(1) == stable_baselines3.__version__.split(".")[0]:
         return ""
     return f" (saved with Stable-Baselines3 {match.group(1)}.{match.group(2)}; this is {stable_baselines3.__version__})"
-
-
-def constructor_arguments(cls: type) -> tuple[set[str], bool]:
-    """Names of the keyword arguments the constructor of ``cls`` takes, and whether that list is complete.
-
-    A mixin's ``__init__(*args, **kwargs)`` forwards to the next class, so signatures are collected along the MRO up
-    to the first ``__init__`` without ``**kwargs``; if every one has ``**kwargs`` the list is incomplete.
-    """
-    names: set[str] = set()
-    inits, complete = constructors(cls)
-    for init in inits:
-        parameters = inspect.signature(init).parameters.values()
-        names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
-    return names, complete
-
-
-def constructors(cls: type) -> tuple[list[Any], bool]:
-    """The ``__init__`` methods along the MRO of ``cls`` that take its keyword arguments: each class's own, up to the
-    first without ``**kwargs`` (then True: they cover every argument) or to the end (False)."""
-    inits = []
-    for klass in cls.__mro__:
-        if "__init__" not in vars(klass):
-            continue
-        inits.append(klass.__init__)  # type: ignore[misc]
-        parameters = inspect.signature(klass.__init__).parameters.values()  # type: ignore[misc]
-        if not any(p.kind == p.VAR_KEYWORD for p in parameters):
-            return inits, True
-    return inits, False
 
 
 #: arguments a subclass fixes when it calls its parent's constructor, which the zip records: DDPG is TD3 with these

@@ -1,11 +1,11 @@
 """A vectorised-env wrapper that stops (or warns) when an environment returns NaN or infinite observations or
 rewards, naming the environment and the step, before the bad numbers reach the policy, a running mean or a buffer.
 
-SB3's own ``VecCheckNan`` checks actions too and raises on the first bad value; this one also says which sub-env,
-which step of its episode and which environment id, and can warn instead (``on_nonfinite="warn"``), leaving the values
-as they are: sb3-pgx's algorithms then skip the updates they spoil (their gradient guard), while SB3's own may stop
-with an error of their own. ``python -m sb3_pgx train`` puts it
-under every environment it makes (``--check-finite error|warn|off``; default ``error``).
+SB3's own ``VecCheckNan`` (which warns, or raises, and checks actions too) says whether the observations or the
+rewards were bad, but not which environment, which sub-env or which step; this wrapper says all three. With
+``on_nonfinite="warn"`` it warns and leaves the values as they are: sb3-pgx's algorithms then skip the updates they
+spoil (their gradient guard), while SB3's own may stop with an error of their own. ``python -m sb3_pgx train`` puts
+it under every environment it makes (``--check-finite error|warn|off``; default ``error``).
 """
 
 from __future__ import annotations
@@ -86,8 +86,9 @@ class CheckFinite(VecEnvWrapper):
         index = int(np.flatnonzero(bad)[0])
         where = when or f"at step {self.n_steps} (step {self.episode_steps[index]} of sub-env {index}'s episode)"
         message = f"env {self.env_id} returned a non-finite {kind} {where}"
+        first = self.nonfinite_counts[kind] == 0
         self.nonfinite_counts[kind] += int(bad.sum())
         if self.on_nonfinite == "error":
             raise NonFiniteError(message)
-        if self.nonfinite_counts[kind] == int(bad.sum()):  # the first of its kind
+        if first:
             warnings.warn(f"{message}; later ones are counted, not reported", RuntimeWarning, stacklevel=2)

@@ -1,5 +1,7 @@
-"""Checks a hyperparameter's value against its constructor's type hint, so that a value of the wrong type (a string
-where SB3 wants an int, a list for a float) is reported by name before it fails somewhere deep inside training.
+"""What an algorithm's constructor takes: its keyword arguments along the MRO (:func:`constructor_arguments`) and their
+type hints (:func:`constructor_types`), and a check of a hyperparameter's value against its hint, so that a value of
+the wrong type (a string where SB3 wants an int, a list for a float) is reported by name before it fails somewhere deep
+inside training.
 
 Deliberately lenient: a hint it cannot read passes, an integral float passes for an int (YAML's ``1e6`` needs
 ``!!float``, and rl-zoo3's files use it), a list passes for a tuple, and generic arguments (``dict[str, Any]``'s
@@ -14,7 +16,33 @@ import types
 import typing
 from typing import Any
 
-from sb3_pgx.evaluate import constructors
+
+def constructor_arguments(cls: type) -> tuple[set[str], bool]:
+    """Names of the keyword arguments the constructor of ``cls`` takes, and whether that list is complete.
+
+    A mixin's ``__init__(*args, **kwargs)`` forwards to the next class, so signatures are collected along the MRO up
+    to the first ``__init__`` without ``**kwargs``; if every one has ``**kwargs`` the list is incomplete.
+    """
+    names: set[str] = set()
+    inits, complete = constructors(cls)
+    for init in inits:
+        parameters = inspect.signature(init).parameters.values()
+        names |= {p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
+    return names, complete
+
+
+def constructors(cls: type) -> tuple[list[Any], bool]:
+    """The ``__init__`` methods along the MRO of ``cls`` that take its keyword arguments: each class's own, up to the
+    first without ``**kwargs`` (then True: they cover every argument) or to the end (False)."""
+    inits = []
+    for klass in cls.__mro__:
+        if "__init__" not in vars(klass):
+            continue
+        inits.append(klass.__init__)  # type: ignore[misc]
+        parameters = inspect.signature(klass.__init__).parameters.values()  # type: ignore[misc]
+        if not any(p.kind == p.VAR_KEYWORD for p in parameters):
+            return inits, True
+    return inits, False
 
 
 def constructor_types(cls: type) -> dict[str, Any]:
