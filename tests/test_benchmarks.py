@@ -660,7 +660,8 @@ def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_
     assert command_line.check_report("npg_hopper").startswith("npg_hopper.md differs from its rebuild in 2 line(s)")
     (tmp_path / "npg_hopper.md").unlink()
     assert command_line.check_report("npg_hopper") == "no committed report npg_hopper.md"
-    assert command_line.check_report("kl_penalty").startswith("cannot rebuild: no run records committed")
+    monkeypatch.setattr(command_line, "RECORDS", tmp_path / "no_records")
+    assert command_line.check_report("npg_hopper").startswith("cannot rebuild: no run records committed")
 
 
 def test_quoted_results_are_filled_in_and_misquotes_found(tmp_path: Path, monkeypatch) -> None:
