@@ -11,17 +11,19 @@ Importing this package registers with gymnasium:
 from gymnasium.envs.registration import register, registry
 
 from sb3_pgx.envs.controllers import (
-    HAND_TUNED_GAINS,
     FeedbackLinearizedPIDController,
     FixedGainsPolicy,
     PurePursuitController,
 )
+from sb3_pgx.envs.disturbances import PRESETS as DISTURBANCE_PRESETS
+from sb3_pgx.envs.disturbances import Disturbances, DriveTrain
 from sb3_pgx.envs.evaluation import EpisodeResult, plot_trajectories, run_episode, summarize
 from sb3_pgx.envs.kinematics import UnicycleLimits, to_robot_frame, to_world_frame, unicycle_step, wrap_angle
 from sb3_pgx.envs.minatar import minatar_env_ids, register_minatar_envs
+from sb3_pgx.envs.obstacles import Obstacles
 from sb3_pgx.envs.path_following import RICH_SCALARS, PathFollowingEnv, PathFollowingPIDEnv
 from sb3_pgx.envs.paths import Path, Projection, random_path
-from sb3_pgx.envs.pid import GainRanges, PIDGains
+from sb3_pgx.envs.pid import HAND_TUNED_GAINS, GainRanges, PIDGains, ResidualGains
 from sb3_pgx.envs.rewards import RewardTerms, RewardWeights, reward_terms
 
 ENV_IDS = {
@@ -36,19 +38,24 @@ for _env_id, _entry_point in ENV_IDS.items():
 register_minatar_envs()  # MinAtar/<Game>-v0 and -v1, when the minatar package is installed
 
 __all__ = [
+    "DISTURBANCE_PRESETS",
     "ENV_IDS",
     "HAND_TUNED_GAINS",
     "RICH_SCALARS",
+    "Disturbances",
+    "DriveTrain",
     "EpisodeResult",
     "FeedbackLinearizedPIDController",
     "FixedGainsPolicy",
     "GainRanges",
+    "Obstacles",
     "PIDGains",
     "Path",
     "PathFollowingEnv",
     "PathFollowingPIDEnv",
     "Projection",
     "PurePursuitController",
+    "ResidualGains",
     "RewardTerms",
     "RewardWeights",
     "UnicycleLimits",

@@ -10,7 +10,8 @@
   error is taken as offset + ε·sin(heading error), exact on straight stretches. Its PID memory (∫e and the
   previous e, per env) travels in the ``state`` that ``predict`` returns, like an SB3 recurrent policy, so
   ``evaluate_policy`` resets it at episode starts.
-* :class:`FixedGainsPolicy` (``PathFollowingPID-v0``): always chooses the same hand-tuned coefficients.
+* :class:`FixedGainsPolicy` (``PathFollowingPID-v0``): always chooses the same hand-tuned coefficients
+  (:data:`~sb3_pgx.envs.pid.HAND_TUNED_GAINS`).
 
 Observations may be single (``(d,)``) or batched (``(n, d)``); actions come back with the same batch shape.
 """
@@ -26,12 +27,15 @@ from numpy.typing import ArrayLike, NDArray
 from sb3_pgx.common.checks import check_non_negative, check_positive
 from sb3_pgx.envs.kinematics import UnicycleLimits
 from sb3_pgx.envs.path_following import RICH_SCALARS
-from sb3_pgx.envs.pid import GainRanges, PIDGains, feedback_linearization, pid_output, point_velocity
-
-#: Hand-tuned coefficients (K_p in 1/s, K_i in 1/s², K_d, ε in m) for the default robot (0.5 m/s, 1.5 rad/s, dt 0.1 s),
-#: chosen by a grid search on 20 random paths (seeds 0-19): lowest mean cross-track error among the settings whose
-#: turn rate does not chatter (K_p = 8, ε = 0.05 halves the error again but flips ω on most steps).
-HAND_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
+from sb3_pgx.envs.pid import (
+    HAND_TUNED_GAINS,
+    GainRanges,
+    PIDGains,
+    ResidualGains,
+    feedback_linearization,
+    pid_output,
+    point_velocity,
+)
 
 SelfController = TypeVar("SelfController", bound="Controller")
 
@@ -167,14 +171,17 @@ class FeedbackLinearizedPIDController(Controller):
 class FixedGainsPolicy(Controller):
     """The hand-tuned PID on ``PathFollowingPID-v0``: the action that selects ``gains``, whatever the observation.
 
-    :param ranges: the env's coefficient ranges (``env.unwrapped.gain_ranges``)
-    :param gains: the coefficients to select (clipped to the ranges)
+    With ``action_mode="residual"`` and the hand-tuned gains as the nominal ones, that action is 0.
+
+    :param gain_map: the env's map from actions to coefficients (``env.unwrapped.gain_map``: its
+        :class:`~sb3_pgx.envs.GainRanges` or :class:`~sb3_pgx.envs.ResidualGains`)
+    :param gains: the coefficients to select (clipped to what the map reaches)
     """
 
-    env_attributes = ("gain_ranges",)
+    env_attributes = ("gain_map",)
 
-    def __init__(self, ranges: GainRanges, gains: PIDGains = HAND_TUNED_GAINS) -> None:
-        self.action = ranges.action_from_gains(gains)
+    def __init__(self, gain_map: GainRanges | ResidualGains, gains: PIDGains = HAND_TUNED_GAINS) -> None:
+        self.action = gain_map.action_from_gains(gains)
 
     def act(self, obs: NDArray[np.float64], state: Any, episode_start: ArrayLike | None) -> tuple[NDArray[np.float32], Any]:
         """The fixed action, once per observation."""

@@ -24,6 +24,8 @@ class EpisodeResult:
     :param trajectory: robot positions ``(n, 2)`` in m
     :param path: path points ``(m, 2)`` in m
     :param cross_track: cross-track error after each step ``(n - 1,)`` in m
+    :param mean_effort: mean over the steps of the squared normalised turn rate (ω/ω_max)², in [0, 1]
+    :param collision: whether the episode ended on an obstacle
     """
 
     success: bool
@@ -35,6 +37,8 @@ class EpisodeResult:
     trajectory: NDArray[np.float64]
     path: NDArray[np.float64]
     cross_track: NDArray[np.float64]
+    mean_effort: float = 0.0
+    collision: bool = False
 
 
 def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dict[str, Any] | None = None) -> EpisodeResult:
@@ -47,13 +51,14 @@ def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dic
     """
     obs, info = env.reset(seed=seed, options=options)
     state, start = None, True
-    errors, total, terminated, truncated = [], 0.0, False, False
+    errors, efforts, total, terminated, truncated = [], [], 0.0, False, False
     while not (terminated or truncated):
         action, state = policy.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
         start = False
         total += float(reward)
         errors.append(info["cross_track_error"])
+        efforts.append(info["effort"])
     success = bool(info["is_success"])
     return EpisodeResult(
         success=success,
@@ -65,17 +70,21 @@ def run_episode(policy: Any, env: gym.Env, seed: int | None = None, options: dic
         trajectory=env.unwrapped.trajectory,  # type: ignore[attr-defined]
         path=env.unwrapped.path.points,  # type: ignore[attr-defined]
         cross_track=np.asarray(errors, dtype=np.float64),
+        mean_effort=float(np.mean(efforts)),
+        collision=bool(info.get("collision", False)),
     )
 
 
 def summarize(results: Sequence[EpisodeResult]) -> dict[str, float]:
-    """Completion rate, mean and max cross-track error (m), mean time to finish of completed episodes (s, NaN if
-    none) and mean return over ``results``."""
+    """Completion rate, mean and max cross-track error (m), mean effort (ω/ω_max)², collision rate, mean time to
+    finish of completed episodes (s, NaN if none) and mean return over ``results``."""
     finished = [r.duration for r in results if r.success]
     return {
         "completion_rate": float(np.mean([r.success for r in results])),
         "mean_cross_track": float(np.mean([r.mean_cross_track for r in results])),
         "max_cross_track": float(np.max([r.max_cross_track for r in results])),
+        "mean_effort": float(np.mean([r.mean_effort for r in results])),
+        "collision_rate": float(np.mean([r.collision for r in results])),
         "time_to_finish": float(np.mean(finished)) if finished else float("nan"),
         "mean_return": float(np.mean([r.episode_return for r in results])),
     }

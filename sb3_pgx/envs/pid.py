@@ -16,6 +16,7 @@ K_i in 1/s², K_d dimensionless, ε in m. All functions here take NumPy arrays (
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,6 +86,52 @@ class GainRanges:
         low, high = self._bounds.T
         values = np.array([gains.kp, gains.ki, gains.kd, gains.epsilon])
         return np.clip(2.0 * (values - low) / (high - low) - 1.0, -1.0, 1.0).astype(np.float32)
+
+
+#: Hand-tuned coefficients (K_p in 1/s, K_i in 1/s², K_d, ε in m) for the default robot (0.5 m/s, 1.5 rad/s, dt 0.1 s),
+#: chosen by a grid search on 20 random paths (seeds 0-19): lowest mean cross-track error among the settings whose
+#: turn rate does not chatter (K_p = 8, ε = 0.05 halves the error again but flips ω on most steps).
+HAND_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
+
+
+@dataclass(frozen=True)
+class ResidualGains:
+    """Coefficients as bounded multiplicative residuals around nominal ones, on a log scale.
+
+    Action ``a ∈ [-1, 1]^4`` (order K_p, K_i, K_d, ε) selects ``nominal · factor^a`` per coefficient: action 0 is
+    exactly the nominal gains, ±1 multiplies or divides them by ``factor``. A log scale suits gains, whose
+    effect depends on their ratio to a good value, not on their difference from it.
+
+    :param nominal: the gains at action 0, every coefficient > 0
+    :param factor: the largest multiplicative change, > 1
+    """
+
+    nominal: PIDGains = HAND_TUNED_GAINS
+    factor: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name, value in zip(("kp", "ki", "kd", "epsilon"), self._nominal):
+            if not value > 0:
+                raise ValueError(f"nominal_gains.{name} must be > 0 for action_mode='residual', got {value!r}")
+        if not (isinstance(self.factor, (int, float)) and math.isfinite(self.factor) and self.factor > 1):
+            raise ValueError(f"residual_factor must be a finite number > 1, got {self.factor!r}")
+
+    @property
+    def _nominal(self) -> NDArray[np.float64]:
+        return np.array([self.nominal.kp, self.nominal.ki, self.nominal.kd, self.nominal.epsilon], dtype=np.float64)
+
+    def gains_from_action(self, action: ArrayLike) -> PIDGains:
+        """The coefficients for an action in [-1, 1]^4 (clipped)."""
+        a = np.clip(np.asarray(action, dtype=np.float64).reshape(4), -1.0, 1.0)
+        kp, ki, kd, epsilon = self._nominal * self.factor**a
+        return PIDGains(float(kp), float(ki), float(kd), float(epsilon))
+
+    def action_from_gains(self, gains: PIDGains) -> NDArray[np.float32]:
+        """The action in [-1, 1]^4 that selects ``gains`` (clipped to the reachable band; 0 for the nominal gains)."""
+        values = np.array([gains.kp, gains.ki, gains.kd, gains.epsilon], dtype=np.float64)
+        with np.errstate(divide="ignore"):
+            action = np.log(values / self._nominal) / math.log(self.factor)
+        return np.clip(action, -1.0, 1.0).astype(np.float32)
 
 
 def pid_output(

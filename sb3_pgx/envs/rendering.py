@@ -22,6 +22,7 @@ class Scene:
     :param targets: points the robot is asked to follow ``(m, 2)``
     :param holonomic_point: the PID controller's point ε ahead of the robot, if any
     :param caption: text drawn in the corner (time, errors)
+    :param obstacles: ``(k, 3)`` rows (x, y, radius) of obstacles
     """
 
     path: NDArray[np.float64]
@@ -30,6 +31,7 @@ class Scene:
     targets: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     holonomic_point: NDArray[np.float64] | None = None
     caption: str = ""
+    obstacles: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 class SceneRenderer:
@@ -51,6 +53,8 @@ class SceneRenderer:
 
     def draw(self, scene: Scene) -> NDArray[np.uint8]:
         """The frame as a ``(size, size, 3)`` uint8 array."""
+        from matplotlib.patches import Circle
+
         ax = self.axes
         ax.clear()
         ax.set_axis_off()
@@ -63,6 +67,8 @@ class SceneRenderer:
             ax.plot(scene.targets[:, 0], scene.targets[:, 1], "x", color="tab:red", ms=7, mew=2)
         if scene.holonomic_point is not None:
             ax.plot(*scene.holonomic_point, ".", color="tab:green", ms=8)
+        for x, y, radius in scene.obstacles:
+            ax.add_patch(Circle((x, y), radius, color="0.25"))
         ax.add_patch(self._robot_patch(scene.pose))
         everything = np.vstack([scene.path, scene.trace.reshape(-1, 2), scene.pose[None, :2]])
         low, high = everything.min(axis=0), everything.max(axis=0)

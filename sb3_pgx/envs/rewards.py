@@ -1,4 +1,6 @@
-"""The path-following reward: direction reward + distance reward − angular-velocity penalty (+ terminal bonus/penalty).
+"""The path-following rewards: ``reward="shaped"`` (the default, below), ``"tracking"`` and ``"vector_field"``.
+
+``reward="shaped"``: direction reward + distance reward − angular-velocity penalty (+ terminal bonus/penalty).
 
 For one step in which the robot applied speed u and turn rate ω after being shown the target point
 (x_r, y_r) (robot frame), and ended at cross-track error e:
@@ -19,14 +21,28 @@ is about the same everywhere on the path. With a much smaller bonus the end of t
 middle, and since the observation of Micko, Lee and Suen's talk, (x_r, y_r), cannot tell how much path is left,
 DDPG learned to crawl and stop just before the end (measured: 0 % completion after 50k steps with a bonus of 10,
 100 % with 50).
+
+``reward="tracking"`` (:func:`tracking_terms`) is the metric the benchmarks report, as a cost:
+−e/``tracking_scale`` − w_ang·(ω/ω_max)² per step. It has no term that pays for progress, so it suits the
+settings where a controller drives along the path and the agent only shapes how (``action_mode="residual"`` and
+``PathFollowingPID-v0``). Leaving the bound costs ``failure_penalty`` plus what staying at the bound until the time
+limit would have cost, so that ending an episode early never pays.
+
+``reward="vector_field"`` (:func:`vector_field_terms`) rewards moving along a guidance vector field instead of
+towards the shown point: the field points along the path and turns towards it with the offset, at the angle
+χ = ψ_path − atan(k·offset) (Nelson, Barber, McLain and Beard, "Vector field path following for miniature air
+vehicles", IEEE Transactions on Robotics 2007), and the direction term is the field's line integral over the
+step's motion, w_dir·(F · Δp)/(u_max·dt). The distance and angular terms and the terminal ones are the shaped
+reward's.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from sb3_pgx.common.checks import check_non_negative
 
@@ -107,6 +123,85 @@ def reward_terms(
     cos_bearing = float(x_r / norm) if norm > 1e-9 else 1.0
     return RewardTerms(
         direction=weights.direction * float(np.clip(speed / max_speed, -1.0, 1.0)) * cos_bearing,
+        distance=-weights.distance * min(float(cross_track) / max_deviation, 1.0),
+        angular=weights.angular * min(float(turn_rate / max_turn_rate) ** 2, 1.0),
+        terminal=weights.success * float(success) - weights.failure * float(failure),
+    )
+
+
+def tracking_terms(
+    weights: RewardWeights,
+    turn_rate: float,
+    cross_track: float,
+    *,
+    tracking_scale: float,
+    max_turn_rate: float,
+    max_deviation: float,
+    steps_left: int,
+    failure: bool = False,
+) -> RewardTerms:
+    """The terms of one step's ``reward="tracking"``: the cost of cross-track error and turning (no progress term).
+
+    :param weights: the weights (``angular`` and ``failure`` are used)
+    :param turn_rate: commanded turn rate ω in rad/s
+    :param cross_track: distance e of the robot from the path after the step, in m
+    :param tracking_scale: the error in m that costs 1 per step
+    :param max_turn_rate: ω_max in rad/s
+    :param max_deviation: e_max in m
+    :param steps_left: steps until the time limit after this one (priced at e_max on failure)
+    :param failure: whether the step left the distance bound
+    """
+    failure_cost = weights.failure + steps_left * max_deviation / tracking_scale
+    return RewardTerms(
+        direction=0.0,
+        distance=-min(float(cross_track), max_deviation) / tracking_scale,
+        angular=weights.angular * min(float(turn_rate / max_turn_rate) ** 2, 1.0),
+        terminal=-failure_cost * float(failure),
+    )
+
+
+def guidance_direction(path_heading: float, offset: float, gain: float) -> NDArray[np.float64]:
+    """Unit vector of the guidance field at a point ``offset`` m left of a path heading ``path_heading`` rad.
+
+    :param path_heading: the path's heading ψ at the closest point, in rad
+    :param offset: signed distance from the path, in m (> 0: left of it)
+    :param gain: k in 1/m: how sharply the field turns towards the path with the offset, > 0
+    """
+    chi = path_heading - math.atan(gain * offset)
+    return np.array([math.cos(chi), math.sin(chi)])
+
+
+def vector_field_terms(
+    weights: RewardWeights,
+    field_direction: ArrayLike,
+    displacement: ArrayLike,
+    turn_rate: float,
+    cross_track: float,
+    *,
+    max_speed: float,
+    max_turn_rate: float,
+    max_deviation: float,
+    dt: float,
+    success: bool = False,
+    failure: bool = False,
+) -> RewardTerms:
+    """The terms of one step's ``reward="vector_field"``.
+
+    :param weights: the weights
+    :param field_direction: unit guidance vector at the robot's position before the step (:func:`guidance_direction`)
+    :param displacement: the robot's motion during the step, world frame, in m
+    :param turn_rate: commanded turn rate ω in rad/s
+    :param cross_track: distance e of the robot from the path after the step, in m
+    :param max_speed: u_max in m/s
+    :param max_turn_rate: ω_max in rad/s
+    :param max_deviation: e_max in m
+    :param dt: the time step in s
+    :param success: whether the step reached the end of the path
+    :param failure: whether the step left the distance bound
+    """
+    along = float(np.dot(np.asarray(field_direction, dtype=np.float64), np.asarray(displacement, dtype=np.float64)))
+    return RewardTerms(
+        direction=weights.direction * float(np.clip(along / (max_speed * dt), -1.0, 1.0)),
         distance=-weights.distance * min(float(cross_track) / max_deviation, 1.0),
         angular=weights.angular * min(float(turn_rate / max_turn_rate) ** 2, 1.0),
         terminal=weights.success * float(success) - weights.failure * float(failure),
