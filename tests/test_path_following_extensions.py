@@ -29,6 +29,8 @@ from sb3_pgx.envs import (
     run_episode,
 )
 from sb3_pgx.envs.disturbances import make_disturbances
+from sb3_pgx.envs.mujoco_robot import WHEEL_BASE, MujocoDifferentialDrive
+from sb3_pgx.envs.pid import MUJOCO_TUNED_GAINS
 from sb3_pgx.envs.rewards import guidance_direction
 
 
@@ -382,3 +384,55 @@ def test_options_reach_the_registered_ids_through_gym_make():
     env = gym.make("PathFollowingPID-v0", action_mode="residual", disturbances="realistic", observation="full")
     assert isinstance(env.unwrapped.gain_map, ResidualGains)
     assert env.unwrapped.disturbances == DISTURBANCE_PRESETS["realistic"]
+
+
+# -- the MuJoCo robot ------------------------------------------------------------------------------------------------
+
+
+def test_the_mujoco_robot_drives_close_to_the_unicycle_but_not_exactly():
+    robot = MujocoDifferentialDrive()
+    robot.reset(np.array([1.0, 2.0, 0.5]))
+    np.testing.assert_allclose(robot.pose(), [1.0, 2.0, 0.5], atol=1e-9)
+    for _ in range(30):  # 3 s straight at 0.4 m/s
+        pose = robot.step(0.4, 0.0, 0.1)
+    travelled = np.hypot(pose[0] - 1.0, pose[1] - 2.0)
+    assert 0.4 * 3 * 0.9 < travelled < 0.4 * 3  # it accelerates from rest: a little short of u·t
+    assert pose[2] == pytest.approx(0.5, abs=0.01)
+    speed, turn = robot.body_velocity()
+    assert speed == pytest.approx(0.4, rel=0.05) and abs(turn) < 0.01
+    robot.reset(np.zeros(3))
+    for _ in range(20):
+        robot.step(0.2, 1.0, 0.1)
+    assert robot.body_velocity()[1] == pytest.approx(1.0, rel=0.1)
+    assert WHEEL_BASE == 0.3
+
+
+def test_pathfollowing_mujoco_passes_the_checkers_and_its_controllers_complete_paths():
+    env = gym.make("PathFollowingMujoco-v0", observation="rich")
+    assert env.unwrapped.robot == "mujoco" and env.unwrapped.tuned_gains == MUJOCO_TUNED_GAINS
+    gym_check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(PathFollowingEnv(robot="mujoco"), warn=False)
+    for controller in (FeedbackLinearizedPIDController.for_env(env), PurePursuitController.for_env(env)):
+        results = [run_episode(controller, env, seed=seed) for seed in range(3)]
+        assert all(r.success for r in results)
+        assert max(r.mean_cross_track for r in results) < 0.05
+    _, infos = rollout(env, FeedbackLinearizedPIDController.for_env(env), 0)
+    assert any(abs(i["true_speed"] - i["speed"]) > 1e-3 for i in infos)  # the physics lags the command
+    frame = PathFollowingEnv(robot="mujoco", render_mode="rgb_array", render_size=48)
+    frame.reset(seed=0)
+    assert frame.render().shape == (48, 48, 3)
+
+
+def test_residual_modes_and_fixed_gains_use_the_gains_tuned_for_the_robot():
+    pid = PathFollowingPIDEnv(robot="mujoco", action_mode="residual")
+    assert pid.gain_map.nominal == MUJOCO_TUNED_GAINS
+    assert FixedGainsPolicy.for_env(pid).action.tolist() == [0.0, 0.0, 0.0, 0.0]
+    other = PIDGains(kp=3.0, ki=0.3, kd=0.1, epsilon=0.1)
+    assert FixedGainsPolicy.for_env(pid, gains=other).action[0] == pytest.approx(math.log(3.0 / MUJOCO_TUNED_GAINS.kp, 2))
+    assert PathFollowingEnv(robot="mujoco", action_mode="residual")._base.gains == MUJOCO_TUNED_GAINS
+    assert PathFollowingEnv(action_mode="residual")._base.gains == HAND_TUNED_GAINS
+
+
+def test_robot_must_be_known():
+    with pytest.raises(ValueError, match="robot must be one of"):
+        PathFollowingEnv(robot="gazebo")

@@ -4,6 +4,8 @@ Importing this package registers with gymnasium:
 
 * ``PathFollowing-v0`` -> :class:`PathFollowingEnv` (action: forward speed and turn rate);
 * ``PathFollowingPID-v0`` -> :class:`PathFollowingPIDEnv` (action: K_p, K_i, K_d, ε of a feedback-linearised PID);
+* ``PathFollowingMujoco-v0`` -> :class:`PathFollowingEnv` with ``robot="mujoco"`` (a physics robot; needs ``mujoco``;
+  ``PathFollowingPID-v0`` takes ``robot="mujoco"`` too);
 * when the ``minatar`` package is installed, MinAtar's games as ``MinAtar/<Game>-v0`` and ``-v1`` (see
   :mod:`sb3_pgx.envs.minatar`).
 """
@@ -29,11 +31,14 @@ from sb3_pgx.envs.rewards import RewardTerms, RewardWeights, reward_terms
 ENV_IDS = {
     "PathFollowing-v0": "sb3_pgx.envs.path_following:PathFollowingEnv",
     "PathFollowingPID-v0": "sb3_pgx.envs.path_following:PathFollowingPIDEnv",
+    "PathFollowingMujoco-v0": "sb3_pgx.envs.path_following:PathFollowingEnv",
 }
+
+ENV_KWARGS = {"PathFollowingMujoco-v0": {"robot": "mujoco"}}
 
 for _env_id, _entry_point in ENV_IDS.items():
     if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry_point)
+        register(id=_env_id, entry_point=_entry_point, kwargs=ENV_KWARGS.get(_env_id, {}))
 
 register_minatar_envs()  # MinAtar/<Game>-v0 and -v1, when the minatar package is installed
 

@@ -18,7 +18,7 @@ Observations may be single (``(d,)``) or batched (``(n, d)``); actions come back
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
 import numpy as np
@@ -55,16 +55,18 @@ def _batch(observation: ArrayLike) -> tuple[NDArray[np.float64], bool]:
 class Controller:
     """A hand-written policy with SB3's ``predict`` signature, built for an env by :meth:`for_env`.
 
-    Subclasses name the env attributes their constructor takes first (``env_attributes``) and implement :meth:`act` on
-    a batch of observations.
+    Subclasses map constructor parameters to the env attributes that fill them (``env_attributes``) and implement
+    :meth:`act` on a batch of observations.
     """
 
-    env_attributes: tuple[str, ...] = ()
+    env_attributes: ClassVar[dict[str, str]] = {}
 
     @classmethod
     def for_env(cls: type[SelfController], env: Any, **kwargs: Any) -> SelfController:
-        """A controller for ``env`` (gymnasium env, wrapper or VecEnv) with ``kwargs`` passed to the constructor."""
-        return cls(*(env_attribute(env, name) for name in cls.env_attributes), **kwargs)
+        """A controller for ``env`` (gymnasium env, wrapper or VecEnv): constructor parameters from the env's attributes
+        (``env_attributes``), except those given in ``kwargs``."""
+        from_env = {param: env_attribute(env, name) for param, name in cls.env_attributes.items() if param not in kwargs}
+        return cls(**from_env, **kwargs)
 
     def act(self, obs: NDArray[np.float64], state: Any, episode_start: ArrayLike | None) -> tuple[NDArray[np.float32], Any]:
         """Actions ``(n, action_dim)`` and the next state for a batch of observations ``(n, obs_dim)``."""
@@ -96,7 +98,7 @@ class PurePursuitController(Controller):
     :param slowdown: curvature slow-down factor in m, ≥ 0
     """
 
-    env_attributes = ("limits",)
+    env_attributes = {"limits": "limits"}
 
     def __init__(self, limits: UnicycleLimits, cruise_speed: float | None = None, slowdown: float = 0.0) -> None:
         self.limits = limits
@@ -125,12 +127,12 @@ class FeedbackLinearizedPIDController(Controller):
 
     :param limits: the robot's limits (``env.unwrapped.limits``)
     :param dt: the env's time step in s, > 0
-    :param gains: the coefficients
+    :param gains: the coefficients (:meth:`for_env` passes the env's ``tuned_gains``)
     :param reference_speed: feed-forward speed v_ref along the path in m/s, > 0; ``None``: max_speed
     :param integral_limit: anti-windup bound on ``|∫e dt|`` in m·s, > 0
     """
 
-    env_attributes = ("limits", "dt")
+    env_attributes = {"limits": "limits", "dt": "dt", "gains": "tuned_gains"}
 
     def __init__(
         self,
@@ -175,10 +177,11 @@ class FixedGainsPolicy(Controller):
 
     :param gain_map: the env's map from actions to coefficients (``env.unwrapped.gain_map``: its
         :class:`~sb3_pgx.envs.GainRanges` or :class:`~sb3_pgx.envs.ResidualGains`)
-    :param gains: the coefficients to select (clipped to what the map reaches)
+    :param gains: the coefficients to select (clipped to what the map reaches; :meth:`for_env` passes the env's
+        ``tuned_gains``)
     """
 
-    env_attributes = ("gain_map",)
+    env_attributes = {"gain_map": "gain_map", "gains": "tuned_gains"}
 
     def __init__(self, gain_map: GainRanges | ResidualGains, gains: PIDGains = HAND_TUNED_GAINS) -> None:
         self.action = gain_map.action_from_gains(gains)

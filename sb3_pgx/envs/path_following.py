@@ -41,8 +41,13 @@ the gains as residuals around the hand-tuned ones (:class:`~sb3_pgx.envs.pid.Res
 Disturbances (``disturbances="realistic"``, a dict or :class:`~sb3_pgx.envs.disturbances.Disturbances`; ``None``
 by default): sensor noise on the pose the observation and the controllers see, and a drive train with lag,
 saturation, bounded acceleration, slip and mismatched wheel parameters between the command and the motion (see
-:mod:`sb3_pgx.envs.disturbances`). Cross-track error, success and the reward use the true pose. ``info`` then holds
-the realised ``true_speed`` and ``true_turn_rate`` besides the commanded ``speed`` and ``turn_rate``.
+:mod:`sb3_pgx.envs.disturbances`). Cross-track error, success and the reward use the true pose.
+
+Robots: ``robot="kinematic"`` (default) integrates the unicycle model; ``robot="mujoco"`` drives a simulated
+differential-drive robot with wheels, inertia and friction (:mod:`sb3_pgx.envs.mujoco_robot`; registered as
+``PathFollowingMujoco-v0``), through the same observation, action and ``info``. With disturbances, the drive train
+filters the command before it reaches the wheels. ``info`` holds the realised ``true_speed`` and
+``true_turn_rate`` besides the commanded ``speed`` and ``turn_rate`` whenever they can differ.
 
 Random draws for disturbances and obstacles come from a generator seeded from the reset seed, apart from the path
 draws: a seed gives the same path whatever the options.
@@ -79,7 +84,7 @@ from sb3_pgx.envs.kinematics import INTEGRATORS, UnicycleLimits, to_robot_frame,
 from sb3_pgx.envs.obstacles import Obstacles
 from sb3_pgx.envs.paths import Path, Projection, random_path
 from sb3_pgx.envs.pid import (
-    HAND_TUNED_GAINS,
+    TUNED_GAINS,
     GainRanges,
     PIDGains,
     ResidualGains,
@@ -101,6 +106,7 @@ OBSERVATIONS = ("target", "rich", "full")
 RICH_SCALARS = 4
 REWARDS = ("shaped", "tracking", "vector_field")
 ACTION_MODES = ("absolute", "residual")
+ROBOTS = ("kinematic", "mujoco")
 BASE_CONTROLLERS = ("pid", "pure_pursuit")
 
 Observation = NDArray[np.float32]
@@ -117,6 +123,8 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
     :param min_speed: lowest forward speed in m/s, in [-max_speed, max_speed) (default 0: no reversing)
     :param dt: time step in s, > 0
     :param integrator: ``"exact"`` (closed-form arc) or ``"rk4"`` (one Runge-Kutta step per time step)
+    :param robot: ``"kinematic"`` (the unicycle model) or ``"mujoco"`` (a physics robot with wheels, inertia and
+        friction, :mod:`sb3_pgx.envs.mujoco_robot`; ``integrator`` is then unused)
     :param path_length: arc length of the random paths in m, > 0
     :param max_curvature: bound on the paths' absolute curvature in 1/m, ≥ 0 (0: straight paths)
     :param n_curvature_modes: number of sinusoids in a path's curvature profile, ≥ 1
@@ -167,6 +175,7 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         min_speed: float = 0.0,
         dt: float = 0.1,
         integrator: str = "exact",
+        robot: str = "kinematic",
         path_length: float = 6.0,
         max_curvature: float = 1.0,
         n_curvature_modes: int = 3,
@@ -205,6 +214,12 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.limits = UnicycleLimits(max_speed=max_speed, max_turn_rate=max_turn_rate, min_speed=min_speed)
         self.dt = check_positive("dt", dt)
         self.integrator = check_choice("integrator", integrator, INTEGRATORS)
+        self.robot = check_choice("robot", robot, ROBOTS)
+        self._robot: Any = None
+        if self.robot == "mujoco":
+            from sb3_pgx.envs.mujoco_robot import MujocoDifferentialDrive  # imported only when asked for: needs mujoco
+
+            self._robot = MujocoDifferentialDrive()
         self.path_length = check_positive("path_length", path_length)
         self.max_curvature = check_non_negative("max_curvature", max_curvature)
         self.n_curvature_modes = check_int("n_curvature_modes", n_curvature_modes, 1)
@@ -311,7 +326,7 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         from sb3_pgx.envs.controllers import FeedbackLinearizedPIDController, PurePursuitController
 
         if self.base_controller == "pid":
-            return FeedbackLinearizedPIDController(self.limits, self.dt, HAND_TUNED_GAINS)
+            return FeedbackLinearizedPIDController(self.limits, self.dt, self.tuned_gains)
         return PurePursuitController(self.limits)
 
     # -- public state -------------------------------------------------------------------------------------------------
@@ -340,6 +355,11 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
     def progress(self) -> float:
         """Current progress t ∈ [0, 1] along the path."""
         return self._progress.t
+
+    @property
+    def tuned_gains(self) -> PIDGains:
+        """The PID gains tuned for this env's robot (the classical controllers' and residual modes' default)."""
+        return TUNED_GAINS[self.robot]
 
     @property
     def obstacles(self) -> Obstacles:
@@ -383,6 +403,8 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._collision = False
         if self._drive is not None:
             self._drive.reset(self._extras_rng)
+        if self._robot is not None:
+            self._robot.reset(self._pose)
         self._sense(first=True)
         self._command_applied = (0.0, 0.0)
         self._realised = (0.0, 0.0)
@@ -400,9 +422,8 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         before = self._progress
         speed, turn_rate = self._command(np.asarray(action, dtype=np.float64))
         self._command_applied = (speed, turn_rate)
-        self._realised = (speed, turn_rate) if self._drive is None else self._drive.apply(speed, turn_rate)
         start = self._pose[:2].copy()
-        self._pose = unicycle_step(self._pose, *self._realised, self.dt, self.integrator)
+        self._move((speed, turn_rate) if self._drive is None else self._drive.apply(speed, turn_rate))
         self._time += self.dt
         self._steps += 1
         self._trace.append(self._pose[:2].copy())
@@ -420,6 +441,15 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode == "human":
             self.render()
         return self._observation(), terms.total, terminated, truncated, self._info(success, terms)
+
+    def _move(self, command: tuple[float, float]) -> None:
+        """Drive the robot with ``command`` (u, ω) for one step; set the pose and the realised (u, ω)."""
+        if self._robot is None:
+            self._pose = unicycle_step(self._pose, *command, self.dt, self.integrator)
+            self._realised = command
+        else:
+            self._pose = self._robot.step(*command, self.dt)
+            self._realised = self._robot.body_velocity()
 
     def _reward_terms(
         self,
@@ -550,7 +580,7 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
             "warmup": self._goal_mode,
             "effort": min((self._command_applied[1] / self.limits.max_turn_rate) ** 2, 1.0),
         }
-        if self.disturbances is not None:
+        if self.disturbances is not None or self._robot is not None:
             info.update(true_speed=self._realised[0], true_turn_rate=self._realised[1])
         if self.n_obstacles:
             info["collision"] = self._collision
@@ -615,7 +645,8 @@ class PathFollowingPIDEnv(PathFollowingEnv):
     :class:`PathFollowingEnv` (``info`` adds the coefficients used: ``kp``, ``ki``, ``kd``, ``epsilon``).
 
     :param action_mode: ``"absolute"`` (the ranges below) or ``"residual"`` (around ``nominal_gains``)
-    :param nominal_gains: the gains at action 0 with ``action_mode="residual"``, every coefficient > 0
+    :param nominal_gains: the gains at action 0 with ``action_mode="residual"``, every coefficient > 0; ``None``: the
+        gains tuned for the robot (:attr:`tuned_gains`)
     :param residual_factor: with ``action_mode="residual"``, the largest factor by which an action multiplies or
         divides a nominal coefficient, > 1
     :param kp_range: (low, high) of K_p in 1/s, 0 <= low < high
@@ -633,7 +664,7 @@ class PathFollowingPIDEnv(PathFollowingEnv):
         self,
         *,
         action_mode: str = "absolute",
-        nominal_gains: PIDGains = HAND_TUNED_GAINS,
+        nominal_gains: PIDGains | None = None,
         residual_factor: float = 2.0,
         kp_range: tuple[float, float] = (0.0, 5.0),
         ki_range: tuple[float, float] = (0.0, 2.0),
@@ -645,11 +676,12 @@ class PathFollowingPIDEnv(PathFollowingEnv):
     ) -> None:
         super().__init__(action_mode=action_mode, **kwargs)
         self.gain_ranges = GainRanges(kp=kp_range, ki=ki_range, kd=kd_range, epsilon=epsilon_range)
-        if not isinstance(nominal_gains, PIDGains):
-            raise TypeError(f"nominal_gains must be a PIDGains, got {type(nominal_gains).__name__}")
+        nominal = self.tuned_gains if nominal_gains is None else nominal_gains
+        if not isinstance(nominal, PIDGains):
+            raise TypeError(f"nominal_gains must be a PIDGains or None, got {type(nominal_gains).__name__}")
         #: the map from actions to coefficients: the ranges, or residuals around the nominal gains
         self.gain_map: GainRanges | ResidualGains = (
-            ResidualGains(nominal_gains, residual_factor) if action_mode == "residual" else self.gain_ranges
+            ResidualGains(nominal, residual_factor) if action_mode == "residual" else self.gain_ranges
         )
         speed = self.limits.max_speed if reference_speed is None else reference_speed
         self.reference_speed = check_between("reference_speed", speed, 0.0, self.limits.max_speed, open_low=True)

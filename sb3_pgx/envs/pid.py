@@ -93,6 +93,13 @@ class GainRanges:
 #: turn rate does not chatter (K_p = 8, ε = 0.05 halves the error again but flips ω on most steps).
 HAND_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
 
+#: Coefficients for the MuJoCo robot (``robot="mujoco"``), from the grid search of ``benchmarks/tune_pid_gains.py``
+#: on 10 random paths (report ``benchmarks/results/pid_gains_mujoco.md``).
+MUJOCO_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
+
+#: The fixed gains tuned for each robot of the path-following envs (``env.unwrapped.tuned_gains``).
+TUNED_GAINS = {"kinematic": HAND_TUNED_GAINS, "mujoco": MUJOCO_TUNED_GAINS}
+
 
 @dataclass(frozen=True)
 class ResidualGains:
