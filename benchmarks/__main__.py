@@ -44,7 +44,7 @@ def quoting_files() -> list[Path]:
     """The hand-written pages that may quote generated results (generated reports hold no quotes)."""
     repo = BENCHMARKS.parent
     docs = sorted(path for path in (repo / "docs").rglob("*.md") if "_build" not in path.parts)
-    return [repo / "README.md", *docs, *sorted(RESULTS.glob("*.md"))]  # results: the hand-written analyses
+    return [repo / "README.md", *docs]
 
 
 def quote_snippets(names: set[str]) -> list[Path]:
@@ -206,7 +206,7 @@ def check_reports(names: list[str]) -> int:
     print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
     others = sorted(p.name for p in RESULTS.glob("*.md") if p.name not in written)
     if others:
-        print(f"not built from run records (measurement scripts and hand-written analyses): {', '.join(others)}")
+        print(f"not built from run records (written by measurement scripts): {', '.join(others)}")
     quotes = misquotes()
     for problem in quotes:
         print(problem)

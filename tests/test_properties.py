@@ -17,8 +17,9 @@ from stable_baselines3.common.distributions import (
 
 from sb3_pgx.common.distributions import DistributionSnapshot, kl_divergence
 from sb3_pgx.common.natural import conjugate_gradient, kl_step_size
+from sb3_pgx.envs.disturbances import PRESETS as DISTURBANCE_PRESETS
 from sb3_pgx.envs.kinematics import INTEGRATORS
-from sb3_pgx.envs.path_following import OBSERVATIONS
+from sb3_pgx.envs.path_following import ACTION_MODES, BASE_CONTROLLERS, OBSERVATIONS, ROBOTS
 from sb3_pgx.kfold.folds import Segment, fold_index_grid, partition_folds, trajectories
 
 EXAMPLES = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -200,6 +201,13 @@ def path_following_keywords(draw: st.DrawFn) -> dict:
         "goal_radius": draw(st.floats(0.05, 0.5)),
         "start_position_noise": draw(st.floats(0.0, 0.2)),
         "start_heading_noise": draw(st.floats(0.0, 1.5)),
+        "action_mode": draw(st.sampled_from(ACTION_MODES)),
+        "base_controller": draw(st.sampled_from(BASE_CONTROLLERS)),
+        "residual_scale": draw(st.floats(0.05, 1.0)),
+        "reward": draw(st.sampled_from(["shaped", "vector_field"])),  # "tracking" is a cost of another scale
+        "disturbances": draw(st.sampled_from([None, *DISTURBANCE_PRESETS])),
+        "n_obstacles": draw(st.integers(0, 4)),
+        "robot": draw(st.sampled_from(ROBOTS)),
     }
 
 

@@ -14,7 +14,7 @@ robot. :class:`DriveTrain` applies them to the commanded ``(u, ω)`` step by ste
 4. bounded acceleration: each wheel's rim speed changes by at most ``max_acceleration``·dt per step;
 5. the robot moves with its *true* wheel radius and base, drawn per episode within ±``parameter_mismatch``
    of the nominal ones;
-6. speed-dependent under-steer (wheel slip): the turn rate realised is ω·(1 − ``slip``·|u| / u_max).
+6. speed-dependent under-steer (wheel slip): the turn rate realised is ω·(1 − ``slip``·``|u|``/u_max).
 
 Sensor noise: the pose the controller or agent sees is the true pose plus Gaussian noise (``position_noise`` m on
 each coordinate, ``heading_noise`` rad), drawn afresh every step. Metrics (cross-track error, success) always
@@ -44,7 +44,7 @@ class Disturbances:
     :param actuation_lag: time constant of the wheels' first-order response, in s, ≥ 0 (0: no lag)
     :param max_acceleration: bound on each wheel's rim acceleration, in m/s², > 0; ``None``: unbounded
     :param max_wheel_speed: wheel speed saturation, in rad/s, > 0; ``None``: none
-    :param slip: under-steer at full speed: the turn rate realised is ω·(1 − slip·|u|/u_max), in [0, 1)
+    :param slip: under-steer at full speed: the turn rate realised is ω·(1 − slip·``|u|``/u_max), in [0, 1)
     :param parameter_mismatch: the true wheel radius and wheel base are drawn per episode uniformly within this
         fraction of the nominal ones, in [0, 0.5)
     :param wheel_radius: nominal wheel radius r, in m, > 0
