@@ -1,14 +1,23 @@
-"""Path-following benchmark, evaluation half: learned path followers against the classical controllers on fixed paths.
+"""Path-following benchmark: learned agents against the classical controllers on held-out paths, from run records.
 
-    python -m benchmarks run path_following_training   # trains 3 seeds of DDPG, PPO and PPG on both envs
-    python benchmarks/path_following.py --out benchmarks/results
+    python -m benchmarks run path_following       # trains the study; after each run, `evaluate-run` drives its model
+    python benchmarks/path_following.py controllers --study path_following   # the controllers, once per condition
+    python -m benchmarks report path_following    # training curves, and this script's `report` of the path metrics
 
-Every finished run of the grid (its final model, ``<env>.zip``) and the classical controllers drive the same
-``--n-paths`` paths: episode ``i`` is reset with seed ``--first-seed + i`` on every env, which gives the same path and
-start pose everywhere. Training resets are seeded from the run seeds (0, 1, 2) by rl-zoo3, so these seeds
-(100000 and up) are never training paths. Written: ``<out>/path_following.md`` (completion rate, mean and max
-cross-track error, time to finish; mean ± std over training seeds) and ``<out>/path_following.png`` (trajectories of
-one model per algorithm and of the controllers on the same paths).
+Subcommands:
+
+* ``evaluate-run RUN_FOLDER``: drives the final model of a finished run (``<env>.zip``) over ``--n-paths`` paths,
+  reset seeds ``--first-seed`` and up (100000: never a training reset, which rl-zoo3 seeds from the run seed), on
+  the env the run trained on with its ``env_kwargs``; writes ``RUN_FOLDER/after_run.json`` (per-path completion,
+  mean and max cross-track error, effort, collision, and the trajectories of the first two paths), which the run
+  record keeps. The runner calls it after each finished run of a study with ``after_run``.
+* ``controllers --study NAME``: the classical controllers (pure pursuit and the PID on ``PathFollowing-v0``, the
+  fixed gains on ``PathFollowingPID-v0``, each with the gains tuned for the robot) on every condition the study's
+  runs trained under, the same paths; writes ``benchmarks/records/NAME/controllers/<condition>.json``.
+* ``report --name NAME --records DIR --out DIR``: ``NAME_paths.md`` and one trajectory plot per condition.
+
+A condition is what the robot meets: its ``robot``, ``disturbances`` and ``n_obstacles`` (the other env keywords
+keep their defaults in the studies). Learners and controllers are compared within a condition.
 """
 
 from __future__ import annotations
@@ -20,10 +29,11 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+import grid
 import gymnasium as gym
 import numpy as np
 import torch as th
-import yaml
+from records import AFTER_RUN_FILE
 
 import sb3_pgx  # noqa: F401  (registers the envs and our algorithms' classes)
 from sb3_pgx.envs import (
@@ -31,154 +41,266 @@ from sb3_pgx.envs import (
     FeedbackLinearizedPIDController,
     FixedGainsPolicy,
     PurePursuitController,
-    plot_trajectories,
     run_episode,
-    summarize,
 )
-from sb3_pgx.evaluate import load_model
 
+BENCHMARKS = Path(__file__).resolve().parent
+RECORDS = BENCHMARKS / "records"
+
+CONTROLLERS = "controllers"  # records/<study>/controllers/<condition>.json
+CONDITION_KEYS = ("robot", "disturbances", "n_obstacles")
+DRAWN = 2  # trajectories kept of the first paths
 CONTROL_ENV, GAINS_ENV = "PathFollowing-v0", "PathFollowingPID-v0"
-METRICS = ("completion_rate", "mean_cross_track", "max_cross_track", "time_to_finish")
 
 
-def finished_runs(logs: Path) -> list[dict[str, Any]]:
-    """The ``done.json`` records of the grid's finished runs, sorted by env, algo, seed."""
-    runs = [json.loads(p.read_text()) for p in logs.glob("*/done.json")]
-    runs = [r for r in runs if r.get("status") == "done"]
-    return sorted(runs, key=lambda r: (r["env"], r["algo"], r["seed"]))
+def condition_of(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The condition keywords of an env's keywords, defaults filled in."""
+    defaults = {"robot": "kinematic", "disturbances": None, "n_obstacles": 0}
+    return {key: env_kwargs.get(key, defaults[key]) for key in CONDITION_KEYS}
 
 
-def env_kwargs(run: dict[str, Any]) -> dict[str, Any]:
-    """The env keywords the run trained with (rl-zoo3 saves them in ``config.yml``)."""
-    config = Path(run["experiment_dir"]) / run["env"] / "config.yml"
-    saved = dict(yaml.unsafe_load(config.read_text())) if config.exists() else {}
-    return dict(saved.get("env_kwargs") or {})
+def condition_name(condition: dict[str, Any]) -> str:
+    """A short name: ``kinematic``, ``kinematic-realistic``, ``mujoco-obstacles3`` ..."""
+    parts = [str(condition["robot"])]
+    if condition["disturbances"] is not None:
+        parts.append(str(condition["disturbances"]) if isinstance(condition["disturbances"], str) else "disturbed")
+    if condition["n_obstacles"]:
+        parts.append(f"obstacles{condition['n_obstacles']}")
+    return "-".join(parts)
 
 
-def evaluate(policy: Any, env: gym.Env, seeds: list[int]) -> list[EpisodeResult]:
-    return [run_episode(policy, env, seed=seed) for seed in seeds]
-
-
-def row(name: str, summaries: list[dict[str, float]]) -> str:
-    """A markdown row: mean ± std over the summaries (training seeds) of each metric."""
-    cells = []
-    for key in METRICS:
-        values = np.array([s[key] for s in summaries], dtype=float)
-        scale, unit = (100.0, "%") if key == "completion_rate" else (1.0, "")
-        mean = np.nanmean(values) * scale if np.isfinite(values).any() else float("nan")
-        digits = 0 if unit else 3
-        if len(values) > 1:
-            cells.append(f"{mean:.{digits}f}{unit} ± {np.nanstd(values) * scale:.{digits}f}")
-        else:
-            cells.append(f"{mean:.{digits}f}{unit}")
-    return f"| {name} | {len(summaries)} | " + " | ".join(cells) + " |"
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--logs", type=Path, default=Path("benchmarks/logs/path_following_training"))
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/results"))
-    parser.add_argument("--n-paths", type=int, default=100)
-    parser.add_argument("--first-seed", type=int, default=100_000)
-    parser.add_argument("--plot-paths", type=int, nargs="+", default=[0, 1, 2], help="episode indices drawn")
-    args = parser.parse_args(argv)
-    th.set_num_threads(1)
-
-    seeds = [args.first_seed + i for i in range(args.n_paths)]
-    runs = finished_runs(args.logs)
-    if not runs:
-        print(f"no finished runs under {args.logs}", file=sys.stderr)
-        return 2
-
-    # learned agents: one summary per training seed; the seed-0 (lowest seed) episodes are kept for the plot
-    summaries: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
-    drawn: dict[str, dict[str, EpisodeResult]] = defaultdict(dict)
-    for run in runs:
-        model_path = Path(run["experiment_dir"]) / f"{run['env']}.zip"
-        model, _ = load_model(model_path)
-        env = gym.make(run["env"], **env_kwargs(run))
-        results = evaluate(model, env, seeds)
-        summary = summarize(results)
-        summaries[(run["env"], run["algo"])].append(summary)
-        label = f"{run['algo'].upper()} ({'gains' if run['env'] == GAINS_ENV else 'u, ω'})"
-        for i in args.plot_paths:
-            drawn[str(i)].setdefault(label, results[i])
-        print(f"{run['algo']:>5} {run['env']:<20} s{run['seed']}: " + ", ".join(f"{k} {summary[k]:.3f}" for k in METRICS))
-
-    # classical controllers: deterministic, one summary each
-    rich = gym.make(CONTROL_ENV, observation="rich")
-    gains_env = gym.make(GAINS_ENV, observation="rich")
-    classical = {
-        (CONTROL_ENV, "pure pursuit"): (PurePursuitController.for_env(rich), rich),
-        (CONTROL_ENV, "PID, hand-tuned gains"): (FeedbackLinearizedPIDController.for_env(rich), rich),
-        (GAINS_ENV, "fixed hand-tuned gains"): (FixedGainsPolicy.for_env(gains_env), gains_env),
+def episode_metrics(results: list[EpisodeResult]) -> dict[str, list]:
+    """Per-path metrics, rounded for the record (errors to 0.01 mm)."""
+    return {
+        "success": [bool(r.success) for r in results],
+        "mean_cross_track": [round(r.mean_cross_track, 5) for r in results],
+        "max_cross_track": [round(r.max_cross_track, 5) for r in results],
+        "mean_effort": [round(r.mean_effort, 5) for r in results],
+        "collision": [bool(r.collision) for r in results],
     }
-    for (env_id, name), (policy, env) in classical.items():
-        results = evaluate(policy, env, seeds)
-        summaries[(env_id, name)].append(summarize(results))
-        if env_id == CONTROL_ENV:
-            for i in args.plot_paths:
-                drawn[str(i)][name] = results[i]
-        print(f"{name:>22} {env_id}: " + ", ".join(f"{k} {summaries[(env_id, name)][0][k]:.3f}" for k in METRICS))
 
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_report(args, runs, summaries)
-    write_plot(args.out / "path_following.png", drawn, seeds, args.plot_paths)
+
+def evaluation(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> dict[str, Any]:
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        results = [run_episode(policy(env) if callable(policy) else policy, env, seed=seed) for seed in seeds]
+    finally:
+        env.close()
+    return {
+        "env": env_id,
+        "env_kwargs": env_kwargs,
+        "seeds": [seeds[0], len(seeds)],
+        "per_path": episode_metrics(results),
+        "drawn": [np.round(r.trajectory, 4).tolist() for r in results[:DRAWN]],
+    }
+
+
+def run_env_kwargs(exp_dir: Path) -> dict[str, Any]:
+    """The env keywords a run trained with: its YAML entry's ``env_kwargs`` and ``--env-kwargs`` (rl-zoo3's files)."""
+    merged: dict[str, Any] = {}
+    for name in ("config.yml", "args.yml"):
+        merged.update(grid.read_zoo_yaml(exp_dir, name).get("env_kwargs") or {})
+    return merged
+
+
+def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
+    from sb3_pgx.evaluate import load_model
+
+    done = json.loads((folder / "done.json").read_text())
+    exp_dir = Path(done["experiment_dir"])
+    model, _ = load_model(exp_dir / f"{done['env']}.zip")
+    seeds = list(range(first_seed, first_seed + n_paths))
+    result = evaluation(model, done["env"], run_env_kwargs(exp_dir), seeds)
+    (folder / AFTER_RUN_FILE).write_text(json.dumps(result))
+    success = np.mean(result["per_path"]["success"])
+    error = np.mean(result["per_path"]["mean_cross_track"])
+    print(f"{folder.name}: {n_paths} paths, completed {success:.0%}, mean cross-track error {100 * error:.2f} cm")
     return 0
 
 
-def write_report(args: argparse.Namespace, runs: list[dict[str, Any]], summaries: dict) -> None:
-    budgets = sorted({(r["algo"], r["env"], r["n_timesteps"]) for r in runs})
+CLASSICAL = {
+    "pure pursuit": (CONTROL_ENV, PurePursuitController.for_env),
+    "PID, tuned gains": (CONTROL_ENV, FeedbackLinearizedPIDController.for_env),
+    "fixed tuned gains": (GAINS_ENV, FixedGainsPolicy.for_env),
+}
+
+
+def study_conditions(study: str, records: Path) -> list[dict[str, Any]]:
+    """The distinct conditions of a study's run records, or of its hyperparameter files when none is recorded."""
+    from study import expected_config, load_study
+
+    found = {}
+    runs = [json.loads(p.read_text()) for p in sorted((records / study).glob("*.json")) if p.name != "grid.json"]
+    configs = [run.get("config") or {} for run in runs]
+    if not configs:
+        loaded = load_study(study)
+        configs = [expected_config(v, env) or {} for v in loaded.variants for env in loaded.variant_envs(v)]
+    for config in configs:
+        condition = condition_of(dict(config.get("env_kwargs") or {}))
+        found[condition_name(condition)] = condition
+    return [found[name] for name in sorted(found)]
+
+
+def controllers(study: str, records: Path, n_paths: int, first_seed: int) -> int:
+    seeds = list(range(first_seed, first_seed + n_paths))
+    folder = records / study / CONTROLLERS
+    folder.mkdir(parents=True, exist_ok=True)
+    for condition in study_conditions(study, records):
+        result = {}
+        for name, (env_id, make) in CLASSICAL.items():
+            result[name] = evaluation(make, env_id, {**condition, "observation": "rich"}, seeds)
+            error = 100 * np.mean(result[name]["per_path"]["mean_cross_track"])
+            print(f"{condition_name(condition)}, {name}: mean cross-track error {error:.2f} cm")
+        (folder / f"{condition_name(condition)}.json").write_text(json.dumps({"condition": condition, "controllers": result}))
+    return 0
+
+
+# -- report ---------------------------------------------------------------------------------------------------------
+
+
+def seed_summary(per_path: dict[str, list]) -> dict[str, float]:
+    return {
+        "completed": float(np.mean(per_path["success"])),
+        "mean_e": float(np.mean(per_path["mean_cross_track"])),
+        "max_e": float(np.max(per_path["max_cross_track"])),
+        "effort": float(np.mean(per_path["mean_effort"])),
+        "collisions": float(np.mean(per_path["collision"])),
+    }
+
+
+def fmt(values: list[float], scale: float = 1.0, digits: int = 2, unit: str = "") -> str:
+    array = np.asarray(values) * scale
+    text = f"{array.mean():.{digits}f}{unit}"
+    return text + (f" ± {array.std():.{digits}f}" if len(array) > 1 else "")
+
+
+def report(name: str, records: Path, out: Path) -> int:
+    runs = [json.loads(p.read_text()) for p in sorted((records / name).glob("*.json")) if p.name != "grid.json"]
+    evaluated = [run for run in runs if run.get("after_run")]
+    controller_files = sorted((records / name / CONTROLLERS).glob("*.json"))
+    if not evaluated and not controller_files:
+        print(f"no evaluated runs or controllers in {records / name}", file=sys.stderr)
+        return 1
+    out.mkdir(parents=True, exist_ok=True)
+    learned: dict[str, dict[str, list]] = defaultdict(lambda: defaultdict(list))
+    for run in evaluated:
+        condition = condition_name(condition_of(run["after_run"]["env_kwargs"]))
+        learned[condition][run["algo"]].append(run)
+    classical = {}
+    for path in controller_files:
+        data = json.loads(path.read_text())
+        classical[condition_name(data["condition"])] = data["controllers"]
     lines = [
-        "# Path following: learned agents vs classical controllers",
+        f"# {name}: learned agents vs classical controllers on held-out paths",
         "",
-        f"- {args.n_paths} fixed evaluation paths: reset seeds {args.first_seed}..{args.first_seed + args.n_paths - 1}"
-        " (the same path and start pose on every env; never a training reset).",
-        "- Learned agents: final model of each training seed, deterministic actions, bundled hyperparameters "
-        "(`hyperparams/{ddpg,ppo,ppg}.yml`), trained by `python -m benchmarks run path_following_training`; "
-        "mean ± std over seeds.",
-        "- Budgets: " + ", ".join(f"{a} on {e}: {n:,} steps" for a, e, n in budgets) + ".",
-        "- Completion: the robot reached the end of the path (no stray beyond the bound, no time-out). Cross-track "
-        "error e: distance to the path per step; `max e` is the largest over all paths (mean over seeds of each "
-        "seed's largest). Time to finish: mean over completed paths.",
-        f"- Command: `python benchmarks/path_following.py --logs {args.logs} --n-paths {args.n_paths}`",
+        "Every policy drives the same held-out paths (reset seeds from 100000, never a training reset), deterministic"
+        " actions; learned agents: the final model of each training seed, mean ± std over seeds. Cross-track error e"
+        " in cm: `mean e` averages each path's mean error, `max e` is the largest on any path; effort is the mean"
+        " (ω/ω_max)²; `vs fixed gains` and `vs best controller` divide the mean error by the fixed tuned gains' and by"
+        " the lowest of the three controllers' in the same condition (< 1: the learner is better).",
         "",
     ]
-    for env_id, title in ((CONTROL_ENV, "Action = (u, ω)"), (GAINS_ENV, "Action = PID gains (K_p, K_i, K_d, ε)")):
+    for condition in sorted(set(learned) | set(classical)):
+        controls = classical.get(condition, {})
+        control_e = {n: seed_summary(c["per_path"])["mean_e"] for n, c in controls.items()}
+        best = min(control_e.values()) if control_e else None
+        fixed = control_e.get("fixed tuned gains")
         lines += [
-            f"## {env_id}: {title}",
+            f"## Condition `{condition}`",
             "",
-            "| policy | seeds | completed | mean e [m] | max e [m] | time to finish [s] |",
-            "|---|---:|---:|---:|---:|---:|",
+            "| policy | env | seeds | completed | mean e (cm) | max e (cm) | effort | collisions | vs fixed gains |"
+            " vs best controller |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
-        lines += [row(name, values) for (env, name), values in summaries.items() if env == env_id]
+        for label, variant_runs in sorted(learned.get(condition, {}).items()):
+            summaries = [seed_summary(run["after_run"]["per_path"]) for run in variant_runs]
+            lines.append(row(label, variant_runs[0]["env"], summaries, fixed, best, len(variant_runs)))
+        for label, data in controls.items():
+            lines.append(row(label, data["env"], [seed_summary(data["per_path"])], fixed, best, None))
+        plot = f"{name}_paths_{condition}.png"
+        if draw(out / plot, condition, learned.get(condition, {}), controls):
+            lines += ["", f"![trajectories, condition {condition}]({plot})"]
         lines.append("")
-    lines += ["![trajectories](path_following.png)", ""]
-    (args.out / "path_following.md").write_text("\n".join(lines))
-    print(f"wrote {args.out / 'path_following.md'}")
+    (out / f"{name}_paths.md").write_text("\n".join(lines))
+    print(f"wrote {out / f'{name}_paths.md'}")
+    return 0
 
 
-def write_plot(path: Path, drawn: dict[str, dict[str, EpisodeResult]], seeds: list[int], indices: list[int]) -> None:
-    """Top row: trajectories on each drawn path; bottom row: each policy's cross-track error along it."""
+def row(
+    label: str, env: str, summaries: list[dict[str, float]], fixed: float | None, best: float | None, seeds: int | None
+) -> str:
+    """A table row: the metrics as mean ± std over ``summaries`` (one per training seed; one for a controller)."""
+    mean_e = float(np.mean([s["mean_e"] for s in summaries]))
+    cells = [
+        label,
+        env,
+        str(seeds) if seeds is not None else "—",
+        fmt([s["completed"] for s in summaries], 100, 0, "%"),
+        fmt([s["mean_e"] for s in summaries], 100),
+        fmt([s["max_e"] for s in summaries], 100, 1),
+        fmt([s["effort"] for s in summaries], 1, 3),
+        fmt([s["collisions"] for s in summaries], 100, 0, "%"),
+        f"{mean_e / fixed:.2f}x" if fixed else "—",
+        f"{mean_e / best:.2f}x" if best else "—",
+    ]
+    return "| " + " | ".join(cells) + " |"
+
+
+def draw(path: Path, condition: str, learned: dict[str, list], controls: dict[str, Any]) -> bool:
+    """Trajectories on the first held-out path: each learned variant's lowest-seed run and each controller."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, len(indices), figsize=(5.2 * len(indices), 8.5), squeeze=False)
-    for column, i in enumerate(indices):
-        plot_trajectories(axes[0, column], drawn[str(i)], f"path seed {seeds[i]}")
-        ax = axes[1, column]
-        for name, result in drawn[str(i)].items():
-            t = np.linspace(0.0, result.duration, len(result.cross_track))
-            ax.plot(t, 100 * result.cross_track, lw=1.1, label=f"{name} ({100 * result.mean_cross_track:.1f} cm)")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("cross-track error [cm]")
-        ax.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+    traces = {label: min(runs, key=lambda r: r["seed"])["after_run"] for label, runs in learned.items()}
+    traces.update(controls)
+    if not traces:
+        return False
+    first = next(iter(traces.values()))
+    env = gym.make(first["env"], **first["env_kwargs"])
+    env.reset(seed=first["seeds"][0])
+    points = env.unwrapped.path.points
+    env.close()
+    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    ax.plot(points[:, 0], points[:, 1], color="0.8", lw=6, label="path", zorder=1)
+    for label, data in traces.items():
+        trajectory = np.asarray(data["drawn"][0])
+        error = 100 * data["per_path"]["mean_cross_track"][0]
+        ax.plot(trajectory[:, 0], trajectory[:, 1], lw=1.2, label=f"{label} ({error:.2f} cm)", zorder=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"condition {condition}, path seed {first['seeds'][0]}")
+    ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100, metadata={"Software": None})
     plt.close(fig)
-    print(f"wrote {path}")
+    return True
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("evaluate-run", help="drive a finished run's model over the held-out paths")
+    run.add_argument("run_folder", type=Path)
+    control = commands.add_parser("controllers", help="the classical controllers on every condition of a study")
+    control.add_argument("--study", required=True)
+    control.add_argument("--records", type=Path, default=RECORDS)
+    for sub in (run, control):
+        sub.add_argument("--n-paths", type=int, default=100)
+        sub.add_argument("--first-seed", type=int, default=100_000)
+    build = commands.add_parser("report", help="the report of a study's evaluated runs and controllers")
+    build.add_argument("--name", required=True)
+    build.add_argument("--records", type=Path, default=RECORDS)
+    build.add_argument("--out", type=Path, default=BENCHMARKS / "results")
+    args = parser.parse_args(argv)
+    th.set_num_threads(1)
+    if args.command == "evaluate-run":
+        return evaluate_run(args.run_folder, args.n_paths, args.first_seed)
+    if args.command == "controllers":
+        return controllers(args.study, args.records, args.n_paths, args.first_seed)
+    return report(args.name, args.records, args.out)
 
 
 if __name__ == "__main__":

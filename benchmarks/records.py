@@ -27,6 +27,8 @@ import numpy as np
 SCHEMA = "sb3-pgx-run-record/1"
 RECORDS = Path(__file__).resolve().parent / "records"
 SIGNIFICANT_DIGITS = 8  # of every float in a record: returns print as their logs' do, and the files stay small
+AFTER_RUN_FILE = "after_run.json"  # in a run folder: what a study's after-run script measured
+
 #: keys of ``done.json`` copied into the record as they are
 COPIED = (
     "algo",
@@ -173,6 +175,9 @@ def build_record(run_folder: Path, study: str) -> dict[str, Any]:
     # the configuration as the run used it (YAML values, not rounded like the measurements): studies compare it
     # with what their hyperparameter files give
     record["config"] = grid.read_zoo_yaml(exp_dir, "config.yml")
+    after_run = grid.read_json(run_folder / AFTER_RUN_FILE)
+    if after_run is not None:  # what the study's after-run script measured on the finished run, as it wrote it
+        record["after_run"] = after_run
     return record
 
 

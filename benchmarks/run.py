@@ -45,6 +45,7 @@ from ray_backend import RayRun
 DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
 #: Seconds given to an interrupted training subprocess to exit after SIGTERM before SIGKILL.
 KILL_GRACE = 10.0
+AFTER_RUN_LOG = "after_run.log"  # in a run folder: the output of the --after-run script
 STOP_FILE = "STOP"  # in the grid folder: start no new runs (let the running ones finish)
 STOPPED = 3  # exit code of a grid stopped by STOP_FILE
 #: Seconds between samples of the machine's load average while runs are in flight (recorded per run).
@@ -160,6 +161,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         help="committed run records: a run recorded there counts as done (default benchmarks/records; '' for none)",
     )
     parser.add_argument("--status-every", type=float, default=300.0, help="seconds between progress reports (0: never)")
+    parser.add_argument(
+        "--after-run",
+        default="",
+        metavar="'SCRIPT ARGS'",
+        help="a script of benchmarks/ (and its arguments) to run after each finished run, with the run folder last;"
+        " a failure marks the run failed",
+    )
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     args = parser.parse_args(own)
     if args.jobs < 1:
@@ -339,6 +347,8 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     timesteps, returns = grid.load_evaluations(exp_dir)
     problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
     problem = "interrupted" if interrupted else problem
+    if not problem and args.after_run:
+        problem = run_after(active.folder, args)
     record = {
         **run_record(active.spec, active.command, active.started_at, args, extra),
         "status": "failed" if problem else "done",
@@ -365,6 +375,17 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     grid.write_json(active.folder / (grid.FAILED_FILE if problem else grid.DONE_FILE), record)
     grid.archive_log(active.folder)
     return record
+
+
+def run_after(folder: Path, args: argparse.Namespace) -> str:
+    """Run the ``--after-run`` script on a finished run folder (output in ``after_run.log``); '' or the problem."""
+    script, *script_args = args.after_run.split()
+    command = [sys.executable, str(Path(__file__).resolve().parent / script), *script_args, str(folder)]
+    with open(folder / AFTER_RUN_LOG, "w") as log_file:
+        exit_code = subprocess.run(
+            command, stdout=log_file, stderr=subprocess.STDOUT, env=child_environment(args.threads), check=False
+        ).returncode
+    return "" if exit_code == 0 else f"after-run script {script} exited with {exit_code} (see {AFTER_RUN_LOG})"
 
 
 def log_tail(path: Path, n_lines: int = 10) -> list[str]:

@@ -20,12 +20,15 @@ A study file names what is compared and how::
     headline: [ppg]               # the variants of the report's one-line headline (default: all but the reference)
     random_scores: {LunarLander-v3: -191.0}   # a random policy's return (benchmarks/random_scores.py): with one
                                   # for every env, reports aggregate scores normalised to random 0, reference 1
+    after_run: {script: path_following.py, args: [evaluate-run]}   # run after each finished run, with its folder
 
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
 string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
 ``report`` may also name another script of ``benchmarks/`` that takes ``--records`` and ``--out``
 (``{script: kfold_tables.py, args: [...]}``), be a list of reports, or say that the study's runs are reported in
-another study's report (``{in: kfold}``).
+another study's report (``{in: kfold}``). ``after_run`` names a script of ``benchmarks/`` that the runner calls
+after each finished run, with the run folder as its last argument; what it writes to ``after_run.json`` there goes
+into the run's record (e.g. the path-following evaluation of the trained model on held-out paths).
 """
 
 from __future__ import annotations
@@ -53,6 +56,7 @@ KEYS = {
     "references",
     "headline",
     "random_scores",
+    "after_run",
 }
 VARIANT_KEYS = {"algo", "hyperparams", "overrides", "env_overrides", "envs"}
 
@@ -95,6 +99,7 @@ class Study:
     references: dict[str, Any] = field(default_factory=dict)
     headline: tuple[str, ...] = ()  # the variants the headline snippet compares with the reference (default: all)
     random_scores: dict[str, float] = field(default_factory=dict)  # env -> a random policy's return (score 0)
+    after_run: tuple[str, ...] = ()  # a benchmarks/ script and its arguments, run after each finished run
 
     def run_specs(self) -> list[RunSpec]:
         """Every run of the study (variant label, env, seed)."""
@@ -149,6 +154,8 @@ class Study:
             if values:
                 args += [flag, *values]
         args += ["--eval-freq", str(self.eval_freq), "--eval-episodes", str(self.eval_episodes)]
+        if self.after_run:
+            args += ["--after-run", " ".join(self.after_run)]
         return [*args, "--jobs", str(jobs), "--threads", str(threads), "--status-every", "600"]
 
     def report_args(self) -> list[tuple[str, list[str]]]:
@@ -373,6 +380,15 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         where,
         f"'headline' is a list of variants ({labels})",
     )
+    after_run = data.get("after_run")
+    good_after = after_run is None or (
+        isinstance(after_run, dict)
+        and set(after_run) <= {"script", "args"}
+        and isinstance(after_run.get("script"), str)
+        and (BENCHMARKS / after_run["script"]).is_file()
+        and all(isinstance(arg, (str, int, float)) and " " not in str(arg) for arg in after_run.get("args", []))
+    )
+    _require(good_after, where, "'after_run' is {script: <a script in benchmarks/>, args: [words without spaces]}")
     return Study(
         name=name,
         title=str(data["title"]),
@@ -389,6 +405,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         references=_references(data.get("references"), where),
         headline=tuple(headline),
         random_scores={str(env): float(value) for env, value in random_scores.items()},
+        after_run=(str(after_run["script"]), *map(str, after_run.get("args", []))) if after_run else (),
     )
 
 

@@ -5,7 +5,8 @@
 Every setting drives ``PathFollowingPID-v0`` (with ``--robot``) over ``--n-paths`` paths, reset seeds 0, 1, ...
 (training-side seeds: the benchmark's held-out paths start at 100000). The chosen gains have the lowest mean
 cross-track error among the settings that complete every path and whose turn rate does not chatter (changes sign on
-at most ``--max-flips`` of the steps); the report lists the best settings and the chosen one.
+at most ``--max-flips`` of the steps, default one in five); the report lists the best settings and the chosen one.
+Every gain of the grid is positive, so that the residual mode, which multiplies the gains, can adjust each one.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from measurement import machine_line, publish
 
 from sb3_pgx.envs import FixedGainsPolicy, PathFollowingPIDEnv, PIDGains
 
+#: every gain > 0, so that ``action_mode="residual"`` (multiplicative residuals) can scale each of them
 GRID = {
     "kp": (2.0, 3.0, 4.0, 6.0, 8.0),
-    "ki": (0.0, 0.3, 0.6),
-    "kd": (0.0, 0.1, 0.3),
+    "ki": (0.1, 0.3, 0.6),
+    "kd": (0.05, 0.1, 0.3),
     "epsilon": (0.05, 0.1, 0.2),
 }
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import json
 import re
@@ -95,8 +96,9 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     grid_args = ["--name", "tiny", "--algos", "ppg", "--envs", "CartPole-v1", "--seeds", "0", "--logs", str(logs)]
     grid_args += ["--n-timesteps", "1500", "--eval-freq", "500", "--eval-episodes", "2", "--jobs", "1"]
 
-    run_script("run.py", *grid_args)
+    run_script("run.py", *grid_args, "--after-run", "random_scores.py --help")
     run_folder = logs / "tiny" / "ppg_CartPole-v1_s0"
+    assert "usage: random_scores.py" in (run_folder / "after_run.log").read_text()  # run after the run, in its folder
     done = json.loads((run_folder / "done.json").read_text())
     assert (done["algo"], done["env"], done["seed"], done["exit_code"]) == ("ppg", "CartPole-v1", 0, 0)
     assert done["n_timesteps"] == 1500 and done["trained_timesteps"] >= 1500
@@ -165,6 +167,15 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     shutil.rmtree(logs / "tiny")
     resumed = run_script("run.py", *grid_args, "--records", str(records))
     assert "1 done (skipped), 0 to run" in resumed.stdout and not (logs / "tiny" / "ppg_CartPole-v1_s0").exists()
+
+
+def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> None:
+    run = benchmark_module("run")
+    args = argparse.Namespace(after_run="random_scores.py --episodes", threads=1)
+    problem = run.run_after(tmp_path, args)  # --episodes without its value: argparse exits 2
+    assert problem == "after-run script random_scores.py exited with 2 (see after_run.log)"
+    assert "error: argument --episodes" in (tmp_path / "after_run.log").read_text()
+    assert run.run_after(tmp_path, argparse.Namespace(after_run="random_scores.py --help", threads=1)) == ""
 
 
 def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
@@ -574,6 +585,9 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
         ({"references": {"zoo": {"source": "z", "scores": {"CartPole-v1": {"ppg": [1, 2]}}}}}, "'scores' maps envs"),
         ({"random_scores": {"Hopper-v5": 1.0}}, "'random_scores' maps some of the study's envs"),
         ({"headline": ["nope"]}, "'headline' is a list of variants"),
+        ({"after_run": {"script": "no_such_script.py"}}, "'after_run' is {script: <a script in benchmarks/>"),
+        ({"after_run": {"script": "path_following.py", "args": ["a b"]}}, "'after_run' is {script"),
+        ({"after_run": "path_following.py"}, "'after_run' is {script"),
     ]
     for change, message in bad:
         (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, **change}))
@@ -583,6 +597,9 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
     loaded = study.load_study("s", tmp_path)
     assert loaded.runner_invocations()[0][:6] == ["--name", "s", "--algos", "ppg", "--envs", "CartPole-v1"]
     assert loaded.report_args() == [("report.py", ["--name", "s", "--reference", "ppg"])]  # default: the first variant
+    (tmp_path / "s.yml").write_text(yaml.safe_dump({**good, "after_run": {"script": "path_following.py", "args": ["x"]}}))
+    [args] = study.load_study("s", tmp_path).runner_invocations()
+    assert args[args.index("--after-run") + 1] == "path_following.py x"
     # a variant under its own label without a file: the runner lets `train` pick the file, as for a plain algo
     (tmp_path / "s.yml").write_text(
         yaml.safe_dump({**good, "variants": {"long": {"algo": "ppo", "overrides": {"n_epochs": 20}}}})

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+REPO = Path(__file__).resolve().parents[1]
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -69,22 +71,43 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
     out = run_example("path_following_evaluate.py", "ddpg.zip", "--episodes", "2", "--png", str(png), cwd=tmp_path)
     assert "pure pursuit" in out and "PID (hand-tuned)" in out and png.stat().st_size > 0
 
-    # the benchmark's evaluation half reads finished runs of the harness: lay one out by hand
-    run = tmp_path / "logs" / "ddpg_PathFollowing-v0_s0"
+    # the benchmark's evaluation reads finished runs of the harness: lay one out by hand, evaluate it as the runner's
+    # after-run step does, record it, add the controllers and build the report from the records
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    try:
+        import records
+    finally:
+        sys.path.remove(str(REPO / "benchmarks"))
+    run = tmp_path / "logs" / "pf" / "ddpg_PathFollowing-v0_s0"
     experiment = run / "ddpg" / "PathFollowing-v0_1"
-    experiment.mkdir(parents=True)
+    (experiment / "PathFollowing-v0").mkdir(parents=True)
     (tmp_path / "ddpg.zip").rename(experiment / "PathFollowing-v0.zip")
-    record = {"algo": "ddpg", "env": "PathFollowing-v0", "seed": 0, "status": "done", "n_timesteps": 300}
-    (run / "done.json").write_text(json.dumps({**record, "experiment_dir": str(experiment)}))
+    (experiment / "PathFollowing-v0" / "config.yml").write_text("env_kwargs:\n  disturbances: realistic\n")
+    done = {"algo": "ddpg", "env": "PathFollowing-v0", "seed": 0, "status": "done", "n_timesteps": 300, "run_id": "x"}
+    (run / "done.json").write_text(json.dumps({**done, "experiment_dir": str(experiment)}))
+    script = REPO / "benchmarks" / "path_following.py"
+
+    def benchmark(*args):
+        done = subprocess.run([sys.executable, str(script), *args], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return done.stdout
+
+    assert "2 paths, completed" in benchmark("evaluate-run", str(run), "--n-paths", "2")
+    after = json.loads((run / "after_run.json").read_text())
+    assert after["env_kwargs"] == {"disturbances": "realistic"} and len(after["per_path"]["success"]) == 2
+    record = records.build_record(run, "pf")
+    assert record["after_run"] == after
+    store = tmp_path / "records" / "pf"
+    store.mkdir(parents=True)
+    (store / "ddpg_PathFollowing-v0_s0.json").write_text(json.dumps(record))
+    out = benchmark("controllers", "--study", "pf", "--records", str(tmp_path / "records"), "--n-paths", "2")
+    assert "kinematic-realistic, fixed tuned gains" in out
     results = tmp_path / "results"
-    script = Path(__file__).resolve().parents[1] / "benchmarks" / "path_following.py"
-    done = subprocess.run(
-        [sys.executable, str(script), "--logs", str(tmp_path / "logs"), "--out", str(results), "--n-paths", "2",
-         "--plot-paths", "0", "1"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr[-3000:]
-    report = (results / "path_following.md").read_text()
-    for name in ("| ddpg | 1 |", "| pure pursuit | 1 |", "| PID, hand-tuned gains | 1 |", "| fixed hand-tuned gains | 1 |"):
+    benchmark("report", "--name", "pf", "--records", str(tmp_path / "records"), "--out", str(results))
+    report = (results / "pf_paths.md").read_text()
+    assert "## Condition `kinematic-realistic`" in report
+    for name in ("| ddpg | PathFollowing-v0 | 1 |", "| pure pursuit |", "| PID, tuned gains |", "| fixed tuned gains |"):
         assert name in report, report
-    assert (results / "path_following.png").stat().st_size > 0
+    fixed = next(line for line in report.splitlines() if line.startswith("| fixed tuned gains |"))
+    assert " | 1.00x | " in fixed  # its own error over itself
+    assert (results / "pf_paths_kinematic-realistic.png").stat().st_size > 0

@@ -1,7 +1,7 @@
 # The path-following robot's learners: DDPG (the path-following talk's learner), PPO and PPG with their bundled
-# entries on both environments. This study's report holds the training curves; the evaluation on 100 fixed
-# held-out paths against the classical controllers needs the trained models, so it is a separate script:
-#   python benchmarks/path_following.py --logs benchmarks/logs/path_following_training --out benchmarks/results
+# entries on both environments. After each run its final model drives 100 held-out paths (after_run); the
+# classical controllers drive the same paths once:
+#   python benchmarks/path_following.py controllers --study path_following_training
 title: Path following, learned agents (training curves)
 variants:
   ddpg: {algo: ddpg}
@@ -11,3 +11,7 @@ envs: [PathFollowing-v0, PathFollowingPID-v0]
 seeds: [0, 1, 2]
 evaluation: {freq: 10000, episodes: 5}
 reference: ddpg
+after_run: {script: path_following.py, args: [evaluate-run]}
+report:
+  - comparison
+  - {script: path_following.py, args: [report, --name, path_following_training]}

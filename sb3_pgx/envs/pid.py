@@ -94,8 +94,10 @@ class GainRanges:
 HAND_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
 
 #: Coefficients for the MuJoCo robot (``robot="mujoco"``), from the grid search of ``benchmarks/tune_pid_gains.py``
-#: on 10 random paths (report ``benchmarks/results/pid_gains_mujoco.md``).
-MUJOCO_TUNED_GAINS = PIDGains(kp=4.0, ki=0.3, kd=0.1, epsilon=0.1)
+#: on 10 random paths (report ``benchmarks/results/pid_gains_mujoco.md``): lowest mean cross-track error among the
+#: settings whose turn rate changes sign on at most one step in five. The kinematic robot's gains make the physical
+#: robot's turn rate change sign on about a third of the steps.
+MUJOCO_TUNED_GAINS = PIDGains(kp=2.0, ki=0.3, kd=0.05, epsilon=0.1)
 
 #: The fixed gains tuned for each robot of the path-following envs (``env.unwrapped.tuned_gains``).
 TUNED_GAINS = {"kinematic": HAND_TUNED_GAINS, "mujoco": MUJOCO_TUNED_GAINS}

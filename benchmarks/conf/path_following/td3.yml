@@ -1,0 +1,18 @@
+# TD3 (Fujimoto, van Hoof and Meger, "Addressing Function Approximation Error in Actor-Critic Methods", ICML 2018)
+# on the path-following envs: the path-following DDPG entry's settings (hyperparams/ddpg.yml) with TD3's twin
+# critics, delayed policy updates and target smoothing at SB3's defaults, and Gaussian action noise.
+# The study sets the env keywords (action mode, observation, reward, disturbances) per variant.
+PathFollowingPID-v0:
+  n_timesteps: !!float 3e4
+  policy: 'MlpPolicy'
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 1000
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
