@@ -94,7 +94,7 @@ Pendulum-v1:
   sde_sample_freq: 4
 
 # Path following (sb3_pgx.envs): rollout settings as in our ppo.yml entries for the same envs.
-PathFollowing-v0:
+PathFollowing-v0: &path_following_ppg
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
@@ -111,6 +111,9 @@ PathFollowing-v0:
   learning_rate: !!float 3e-4
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0)"
+
+# the MuJoCo robot (PathFollowingMujoco-v0): the kinematic robot's entry
+PathFollowingMujoco-v0: *path_following_ppg
 
 PathFollowingPID-v0:
   n_envs: 4

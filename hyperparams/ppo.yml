@@ -2,7 +2,7 @@
 # `python -m sb3_pgx train --algo ppo` uses this file only for the envs listed here and rl-zoo3's own ppo.yml for
 # every other env, so do not add entries for the zoo's envs here.
 
-PathFollowing-v0:
+PathFollowing-v0: &path_following_ppo
   n_envs: 4
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'
@@ -15,6 +15,9 @@ PathFollowing-v0:
   learning_rate: !!float 3e-4
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+
+# the MuJoCo robot (PathFollowingMujoco-v0): the kinematic robot's entry
+PathFollowingMujoco-v0: *path_following_ppo
 
 PathFollowingPID-v0:
   n_envs: 4
