@@ -39,7 +39,7 @@ reward's.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -200,9 +200,9 @@ def vector_field_terms(
     :param failure: whether the step left the distance bound
     """
     along = float(np.dot(np.asarray(field_direction, dtype=np.float64), np.asarray(displacement, dtype=np.float64)))
-    return RewardTerms(
-        direction=weights.direction * float(np.clip(along / (max_speed * dt), -1.0, 1.0)),
-        distance=-weights.distance * min(float(cross_track) / max_deviation, 1.0),
-        angular=weights.angular * min(float(turn_rate / max_turn_rate) ** 2, 1.0),
-        terminal=weights.success * float(success) - weights.failure * float(failure),
-    )
+    # the shaped reward's distance, angular and terminal terms (at speed 0 its direction term is 0), then this one's
+    shaped = reward_terms(
+        weights, (1.0, 0.0), 0.0, turn_rate, cross_track, max_speed=max_speed, max_turn_rate=max_turn_rate,
+        max_deviation=max_deviation, success=success, failure=failure,
+    )  # fmt: skip
+    return replace(shaped, direction=weights.direction * float(np.clip(along / (max_speed * dt), -1.0, 1.0)))
