@@ -23,6 +23,7 @@ keep their defaults in the studies). Learners and controllers are compared withi
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 from collections import defaultdict
@@ -53,17 +54,22 @@ DRAWN = 2  # trajectories kept of the first paths
 CONTROL_ENV, GAINS_ENV = "PathFollowing-v0", "PathFollowingPID-v0"
 
 
-def condition_of(env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """The condition keywords of an env's keywords, defaults filled in."""
-    defaults = {"robot": "kinematic", "disturbances": None, "n_obstacles": 0}
-    return {key: env_kwargs.get(key, defaults[key]) for key in CONDITION_KEYS}
+def condition_of(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The condition keywords of an env (its registration's keywords, e.g. ``PathFollowingMujoco-v0``'s robot, then
+    ``env_kwargs``), defaults filled in."""
+    merged = {"robot": "kinematic", "disturbances": None, "n_obstacles": 0, **gym.spec(env_id).kwargs, **env_kwargs}
+    return {key: merged[key] for key in CONDITION_KEYS}
 
 
 def condition_name(condition: dict[str, Any]) -> str:
-    """A short name: ``kinematic``, ``kinematic-realistic``, ``mujoco-obstacles3`` ..."""
+    """A short name: ``kinematic``, ``kinematic-realistic``, ``mujoco-obstacles3``, ``kinematic-disturbed<digest>`` ..."""
     parts = [str(condition["robot"])]
-    if condition["disturbances"] is not None:
-        parts.append(str(condition["disturbances"]) if isinstance(condition["disturbances"], str) else "disturbed")
+    disturbances = condition["disturbances"]
+    if isinstance(disturbances, str):
+        parts.append(disturbances)
+    elif disturbances is not None:
+        digest = hashlib.sha1(json.dumps(disturbances, sort_keys=True).encode()).hexdigest()[:6]
+        parts.append(f"disturbed{digest}")
     if condition["n_obstacles"]:
         parts.append(f"obstacles{condition['n_obstacles']}")
     return "-".join(parts)
@@ -104,13 +110,24 @@ def run_env_kwargs(exp_dir: Path) -> dict[str, Any]:
 
 
 def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
+    """Drive the final model of the trained run in ``folder`` (the runner's: ``run.json`` and rl-zoo3's experiment
+    folder) over the held-out paths; write ``after_run.json`` there."""
     from sb3_pgx.evaluate import load_model
 
-    done = json.loads((folder / "done.json").read_text())
-    exp_dir = Path(done["experiment_dir"])
-    model, _ = load_model(exp_dir / f"{done['env']}.zip")
+    run = json.loads((folder / grid.RUN_FILE).read_text())
+    exp_dir = grid.experiment_dir(folder, run["algo"])
+    if exp_dir is None:
+        print(f"{folder}: no rl-zoo3 experiment folder", file=sys.stderr)
+        return 1
+    config = grid.read_zoo_yaml(exp_dir, "config.yml")
+    if config.get("normalize") or config.get("env_wrapper") or config.get("frame_stack"):
+        # the evaluation drives the bare env: a model trained behind VecNormalize or wrappers would be misjudged
+        print(f"{folder}: trained with normalize/env_wrapper/frame_stack, which evaluate-run does not apply", file=sys.stderr)
+        return 1
+    model, _ = load_model(exp_dir / f"{run['env']}.zip")
     seeds = list(range(first_seed, first_seed + n_paths))
-    result = evaluation(model, done["env"], run_env_kwargs(exp_dir), seeds)
+    env_kwargs = {**run_env_kwargs(exp_dir), "warmup_episodes": 0}  # held-out paths, not goal-reaching warm-ups
+    result = evaluation(model, run["env"], env_kwargs, seeds)
     (folder / AFTER_RUN_FILE).write_text(json.dumps(result))
     success = np.mean(result["per_path"]["success"])
     error = np.mean(result["per_path"]["mean_cross_track"])
@@ -131,12 +148,12 @@ def study_conditions(study: str, records: Path) -> list[dict[str, Any]]:
 
     found = {}
     runs = [json.loads(p.read_text()) for p in sorted((records / study).glob("*.json")) if p.name != "grid.json"]
-    configs = [run.get("config") or {} for run in runs]
+    configs = [(run["env"], run.get("config") or {}) for run in runs]
     if not configs:
         loaded = load_study(study)
-        configs = [expected_config(v, env) or {} for v in loaded.variants for env in loaded.variant_envs(v)]
-    for config in configs:
-        condition = condition_of(dict(config.get("env_kwargs") or {}))
+        configs = [(env, expected_config(v, env) or {}) for v in loaded.variants for env in loaded.variant_envs(v)]
+    for env_id, config in configs:
+        condition = condition_of(env_id, dict(config.get("env_kwargs") or {}))
         found[condition_name(condition)] = condition
     return [found[name] for name in sorted(found)]
 
@@ -177,29 +194,38 @@ def fmt(values: list[float], scale: float = 1.0, digits: int = 2, unit: str = ""
 def report(name: str, records: Path, out: Path) -> int:
     runs = [json.loads(p.read_text()) for p in sorted((records / name).glob("*.json")) if p.name != "grid.json"]
     evaluated = [run for run in runs if run.get("after_run")]
+    unevaluated = sorted(run["run_id"] for run in runs if not run.get("after_run"))
     controller_files = sorted((records / name / CONTROLLERS).glob("*.json"))
     if not evaluated and not controller_files:
         print(f"no evaluated runs or controllers in {records / name}", file=sys.stderr)
         return 1
     out.mkdir(parents=True, exist_ok=True)
-    learned: dict[str, dict[str, list]] = defaultdict(lambda: defaultdict(list))
+    learned: dict[str, dict[tuple[str, str], list]] = defaultdict(lambda: defaultdict(list))
     for run in evaluated:
-        condition = condition_name(condition_of(run["after_run"]["env_kwargs"]))
-        learned[condition][run["algo"]].append(run)
+        condition = condition_name(condition_of(run["env"], run["after_run"]["env_kwargs"]))
+        learned[condition][(run["algo"], run["env"])].append(run)
     classical = {}
     for path in controller_files:
         data = json.loads(path.read_text())
         classical[condition_name(data["condition"])] = data["controllers"]
+    paths = {tuple(run["after_run"]["seeds"]) for run in evaluated}
+    paths |= {tuple(c["seeds"]) for controls in classical.values() for c in controls.values()}
+    path_text = ", ".join(f"{n} paths, reset seeds {first}–{first + n - 1}" for first, n in sorted(paths))
     lines = [
         f"# {name}: learned agents vs classical controllers on held-out paths",
         "",
-        "Every policy drives the same held-out paths (reset seeds from 100000, never a training reset), deterministic"
-        " actions; learned agents: the final model of each training seed, mean ± std over seeds. Cross-track error e"
-        " in cm: `mean e` averages each path's mean error, `max e` is the largest on any path; effort is the mean"
-        " (ω/ω_max)²; `vs fixed gains` and `vs best controller` divide the mean error by the fixed tuned gains' and by"
-        " the lowest of the three controllers' in the same condition (< 1: the learner is better).",
+        f"Every policy drives the same held-out paths ({path_text}; never a training reset), deterministic actions;"
+        " learned agents: the final model of each training seed, mean ± std over seeds. Cross-track error e in cm:"
+        " `mean e` averages each path's mean error; `max e` is the largest on any path (for learners, mean ± std over"
+        " seeds of each seed's largest); effort is the mean (ω/ω_max)²; `vs fixed gains` and `vs best controller`"
+        " divide the mean error by the fixed tuned gains' and by the lowest of the three controllers' in the same"
+        " condition (< 1: the learner is better).",
         "",
     ]
+    if len(paths) > 1:
+        lines += ["**The policies were not all evaluated on the same paths**: compare within one set only.", ""]
+    if unevaluated:
+        lines += [f"Run records without a path evaluation (not counted): {', '.join(unevaluated)}.", ""]
     for condition in sorted(set(learned) | set(classical)):
         controls = classical.get(condition, {})
         control_e = {n: seed_summary(c["per_path"])["mean_e"] for n, c in controls.items()}
@@ -212,9 +238,9 @@ def report(name: str, records: Path, out: Path) -> int:
             " vs best controller |",
             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
-        for label, variant_runs in sorted(learned.get(condition, {}).items()):
+        for (label, env_id), variant_runs in sorted(learned.get(condition, {}).items()):
             summaries = [seed_summary(run["after_run"]["per_path"]) for run in variant_runs]
-            lines.append(row(label, variant_runs[0]["env"], summaries, fixed, best, len(variant_runs)))
+            lines.append(row(label, env_id, summaries, fixed, best, len(variant_runs)))
         for label, data in controls.items():
             lines.append(row(label, data["env"], [seed_summary(data["per_path"])], fixed, best, None))
         plot = f"{name}_paths_{condition}.png"
@@ -246,14 +272,16 @@ def row(
     return "| " + " | ".join(cells) + " |"
 
 
-def draw(path: Path, condition: str, learned: dict[str, list], controls: dict[str, Any]) -> bool:
+def draw(path: Path, condition: str, learned: dict[tuple[str, str], list], controls: dict[str, Any]) -> bool:
     """Trajectories on the first held-out path: each learned variant's lowest-seed run and each controller."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    traces = {label: min(runs, key=lambda r: r["seed"])["after_run"] for label, runs in learned.items()}
+    traces = {
+        f"{label} ({env_id})": min(runs, key=lambda r: r["seed"])["after_run"] for (label, env_id), runs in learned.items()
+    }
     traces.update(controls)
     if not traces:
         return False

@@ -46,6 +46,8 @@ DEFAULT_LOGS = Path(__file__).resolve().parent / "logs"
 #: Seconds given to an interrupted training subprocess to exit after SIGTERM before SIGKILL.
 KILL_GRACE = 10.0
 AFTER_RUN_LOG = "after_run.log"  # in a run folder: the output of the --after-run script
+AFTER_RUN_PROBLEM = "after-run script"  # how a failed.json's problem starts when only the after-run step failed
+AFTER_RUN_TIMEOUT = 1800.0  # seconds
 STOP_FILE = "STOP"  # in the grid folder: start no new runs (let the running ones finish)
 STOPPED = 3  # exit code of a grid stopped by STOP_FILE
 #: Seconds between samples of the machine's load average while runs are in flight (recorded per run).
@@ -347,8 +349,10 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     timesteps, returns = grid.load_evaluations(exp_dir)
     problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
     problem = "interrupted" if interrupted else problem
+    after_run_failed = False
     if not problem and args.after_run:
         problem = run_after(active.folder, args)
+        after_run_failed = bool(problem)
     record = {
         **run_record(active.spec, active.command, active.started_at, args, extra),
         "status": "failed" if problem else "done",
@@ -371,21 +375,48 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
         "finished_at": now_iso(),
     }
     if problem:
-        record["log_tail"] = log_tail(active.folder / grid.LOG_FILE)
+        record["log_tail"] = log_tail(active.folder / (AFTER_RUN_LOG if after_run_failed else grid.LOG_FILE))
     grid.write_json(active.folder / (grid.FAILED_FILE if problem else grid.DONE_FILE), record)
     grid.archive_log(active.folder)
     return record
 
 
 def run_after(folder: Path, args: argparse.Namespace) -> str:
-    """Run the ``--after-run`` script on a finished run folder (output in ``after_run.log``); '' or the problem."""
+    """Run the ``--after-run`` script on a trained run's folder (its ``run.json`` and rl-zoo3's experiment folder are
+    there; ``done.json`` is not yet), output in ``after_run.log``; '' or the problem. It runs in the scheduler's
+    loop, so other runs are not reaped or started meanwhile: keep it short (a time limit of ``AFTER_RUN_TIMEOUT``)."""
     script, *script_args = args.after_run.split()
     command = [sys.executable, str(Path(__file__).resolve().parent / script), *script_args, str(folder)]
     with open(folder / AFTER_RUN_LOG, "w") as log_file:
-        exit_code = subprocess.run(
-            command, stdout=log_file, stderr=subprocess.STDOUT, env=child_environment(args.threads), check=False
-        ).returncode
-    return "" if exit_code == 0 else f"after-run script {script} exited with {exit_code} (see {AFTER_RUN_LOG})"
+        try:
+            exit_code = subprocess.run(
+                command,
+                stdout=log_file,
+                stderr=subprocess.STDOUT,
+                env=child_environment(args.threads),
+                check=False,
+                timeout=AFTER_RUN_TIMEOUT,
+            ).returncode
+        except subprocess.TimeoutExpired:
+            return f"{AFTER_RUN_PROBLEM} {script} ran out of its {AFTER_RUN_TIMEOUT:.0f} s (see {AFTER_RUN_LOG})"
+    return "" if exit_code == 0 else f"{AFTER_RUN_PROBLEM} {script} exited with {exit_code} (see {AFTER_RUN_LOG})"
+
+
+def retry_after_runs(specs: list[RunSpec], args: argparse.Namespace) -> None:
+    """Runs that trained but whose after-run step failed: run that step again instead of retraining them."""
+    for spec in specs:
+        folder = grid.run_dir(args.logs, args.name, spec)
+        failed = grid.read_json(folder / grid.FAILED_FILE) if grid.run_status(folder) == "failed" else None
+        if not failed or not str(failed.get("problem") or "").startswith(AFTER_RUN_PROBLEM):
+            continue
+        problem = run_after(folder, args)
+        if problem:
+            log(f"after-run again {spec.label()}: {problem}")
+            continue
+        done = {key: value for key, value in failed.items() if key != "log_tail"}
+        grid.write_json(folder / grid.DONE_FILE, {**done, "status": "done", "problem": "", "after_run_retried": now_iso()})
+        (folder / grid.FAILED_FILE).unlink()
+        log(f"after-run again {spec.label()}: done (trained before, not retrained)")
 
 
 def log_tail(path: Path, n_lines: int = 10) -> list[str]:
@@ -482,6 +513,8 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
 
 def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> int:
     """Run every spec not already done, ``args.jobs`` at a time; return the process exit code."""
+    if args.after_run:
+        retry_after_runs(specs, args)
     queued = pending_runs(specs, args, extra)
     n_skipped = len(specs) - len(queued)
     log(f"grid {args.name!r}: {len(specs)} runs, {n_skipped} done (skipped), {len(queued)} to run, {args.jobs} at once")

@@ -178,6 +178,26 @@ def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> 
     assert run.run_after(tmp_path, argparse.Namespace(after_run="random_scores.py --help", threads=1)) == ""
 
 
+def test_a_run_whose_after_run_step_failed_gets_that_step_again_not_a_retraining(tmp_path: Path) -> None:
+    run, grid = benchmark_module("run"), benchmark_module("grid")
+    trained, untrained = grid.RunSpec("a", "CartPole-v1", 0), grid.RunSpec("a", "CartPole-v1", 1)
+    args = argparse.Namespace(after_run="random_scores.py --help", threads=1, logs=tmp_path, name="g")
+    for spec, problem in ((trained, "after-run script x.py exited with 1 (see after_run.log)"), (untrained, "exit code 1")):
+        folder = grid.run_dir(tmp_path, "g", spec)
+        folder.mkdir(parents=True)
+        grid.write_json(folder / grid.FAILED_FILE, {**spec.to_dict(), "status": "failed", "problem": problem, "log_tail": []})
+    run.retry_after_runs([trained, untrained], args)
+    done = grid.read_json(grid.run_dir(tmp_path, "g", trained) / grid.DONE_FILE)
+    assert done["status"] == "done" and done["problem"] == "" and "log_tail" not in done
+    assert grid.run_status(grid.run_dir(tmp_path, "g", trained)) == "done"
+    assert grid.run_status(grid.run_dir(tmp_path, "g", untrained)) == "failed"  # training failed: trained again later
+    args.after_run = "random_scores.py --episodes"  # the step fails again: the run stays failed
+    folder = grid.run_dir(tmp_path, "g", untrained)
+    grid.write_json(folder / grid.FAILED_FILE, {"status": "failed", "problem": "after-run script y.py exited with 2"})
+    run.retry_after_runs([untrained], args)
+    assert grid.run_status(folder) == "failed"
+
+
 def test_runner_refuses_more_threads_than_cores_unless_told() -> None:
     run = benchmark_module("run")
     assert run.oversubscription(jobs=2, threads=1, cpus=2) == ""

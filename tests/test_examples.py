@@ -83,8 +83,8 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
     (experiment / "PathFollowing-v0").mkdir(parents=True)
     (tmp_path / "ddpg.zip").rename(experiment / "PathFollowing-v0.zip")
     (experiment / "PathFollowing-v0" / "config.yml").write_text("env_kwargs:\n  disturbances: realistic\n")
-    done = {"algo": "ddpg", "env": "PathFollowing-v0", "seed": 0, "status": "done", "n_timesteps": 300, "run_id": "x"}
-    (run / "done.json").write_text(json.dumps({**done, "experiment_dir": str(experiment)}))
+    started = {"algo": "ddpg", "env": "PathFollowing-v0", "seed": 0, "run_id": "ddpg_PathFollowing-v0_s0"}
+    (run / "run.json").write_text(json.dumps(started))  # the runner calls the after-run step before done.json exists
     script = REPO / "benchmarks" / "path_following.py"
 
     def benchmark(*args):
@@ -94,7 +94,10 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
 
     assert "2 paths, completed" in benchmark("evaluate-run", str(run), "--n-paths", "2")
     after = json.loads((run / "after_run.json").read_text())
-    assert after["env_kwargs"] == {"disturbances": "realistic"} and len(after["per_path"]["success"]) == 2
+    assert after["env_kwargs"] == {"disturbances": "realistic", "warmup_episodes": 0}  # held-out paths, no warm-up
+    assert len(after["per_path"]["success"]) == 2
+    done = {**started, "status": "done", "n_timesteps": 300, "experiment_dir": str(experiment)}
+    (run / "done.json").write_text(json.dumps(done))
     record = records.build_record(run, "pf")
     assert record["after_run"] == after
     store = tmp_path / "records" / "pf"

@@ -74,6 +74,7 @@ def test_residual_gains_are_the_nominal_ones_at_zero_and_multiply_on_a_log_scale
     [
         ({"nominal_gains": PIDGains(kp=4.0, ki=0.0, kd=0.1, epsilon=0.1)}, "nominal_gains.ki must be > 0"),
         ({"residual_factor": 1.0}, "residual_factor must be a finite number > 1"),
+        ({"residual_factor": float("inf")}, "residual_factor must be a finite number > 1"),
         ({"nominal_gains": (4.0, 0.3, 0.1, 0.1)}, "nominal_gains must be a PIDGains"),
     ],
 )
@@ -94,6 +95,10 @@ def test_zero_residual_gains_drive_exactly_as_the_fixed_gains():
         assert zero_trace.shape == fixed_trace.shape
         np.testing.assert_allclose(zero_trace, fixed_trace, atol=1e-5)
         assert infos[-1]["is_success"]
+
+
+def test_residual_factor_takes_numpy_numbers():
+    assert PathFollowingPIDEnv(action_mode="residual", residual_factor=np.float32(3.0)).gain_map.factor == 3.0
 
 
 def test_residual_gains_change_the_trajectory():
@@ -261,10 +266,33 @@ def test_disturbances_keep_the_path_of_a_seed_and_are_reproducible():
 def test_sensor_noise_moves_the_observation_not_the_metric():
     quiet = PathFollowingEnv(observation="rich")
     noisy = PathFollowingEnv(observation="rich", disturbances={"position_noise": 0.05, "heading_noise": 0.05})
-    obs_quiet, info_quiet = quiet.reset(seed=2)
-    obs_noisy, info_noisy = noisy.reset(seed=2)
-    assert info_quiet["cross_track_error"] == info_noisy["cross_track_error"]  # true pose, same start
+    obs_quiet, _ = quiet.reset(seed=2)
+    obs_noisy, _ = noisy.reset(seed=2)
     assert not np.allclose(obs_quiet, obs_noisy)
+    for _ in range(20):  # the same actions: the robot moves the same, whatever its sensors report
+        action = np.array([0.8, 0.1], dtype=np.float32)
+        obs_quiet, _, _, _, info_quiet = quiet.step(action)
+        obs_noisy, _, _, _, info_noisy = noisy.step(action)
+        assert info_quiet["cross_track_error"] == info_noisy["cross_track_error"]
+        assert info_quiet["reward_distance"] == info_noisy["reward_distance"]
+        assert not np.allclose(obs_quiet, obs_noisy)
+    np.testing.assert_array_equal(quiet.pose, noisy.pose)
+
+
+def test_mujoco_time_step_must_be_whole_physics_steps():
+    with pytest.raises(ValueError, match="dt must be a multiple of the MuJoCo robot's timestep"):
+        PathFollowingEnv(robot="mujoco", dt=0.0123)
+    PathFollowingEnv(robot="mujoco", dt=0.05)
+
+
+def test_the_mujoco_env_pickles():
+    import pickle
+
+    env = PathFollowingEnv(robot="mujoco")
+    env.reset(seed=0)
+    copy = pickle.loads(pickle.dumps(env))
+    action = np.array([1.0, 0.2], dtype=np.float32)
+    np.testing.assert_array_equal(env.step(action)[0], copy.step(action)[0])
 
 
 def test_the_realistic_preset_costs_the_fixed_gains_accuracy():

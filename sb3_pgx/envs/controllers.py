@@ -3,15 +3,17 @@
 * :class:`PurePursuitController` (``PathFollowing-v0``, either observation): steers along the circular arc through
   the point to follow, i.e. the first two observation entries.
 * :class:`FeedbackLinearizedPIDController` (``PathFollowing-v0`` with ``observation="rich"``): the PID of
-  :mod:`sb3_pgx.envs.pid` with fixed, hand-tuned gains. It needs the robot's heading error and signed offset from
+  :mod:`sb3_pgx.envs.pid` with fixed gains (:meth:`Controller.for_env` gives it the ones tuned for the env's robot,
+  ``env.unwrapped.tuned_gains``). It needs the robot's heading error and signed offset from
   the path, which the observation of Micko, Lee and Suen's path-following talk, (x_r, y_r), does not carry, so it
   reads them from the last four entries of the rich observation; it raises ``ValueError`` on that 2-dimensional
   observation. The holonomic point's
   error is taken as offset + ε·sin(heading error), exact on straight stretches. Its PID memory (∫e and the
   previous e, per env) travels in the ``state`` that ``predict`` returns, like an SB3 recurrent policy, so
   ``evaluate_policy`` resets it at episode starts.
-* :class:`FixedGainsPolicy` (``PathFollowingPID-v0``): always chooses the same hand-tuned coefficients
-  (:data:`~sb3_pgx.envs.pid.HAND_TUNED_GAINS`).
+* :class:`FixedGainsPolicy` (``PathFollowingPID-v0``): always chooses the same coefficients (through
+  :meth:`Controller.for_env`, the ones tuned for the env's robot: :data:`~sb3_pgx.envs.pid.HAND_TUNED_GAINS` for the
+  kinematic robot, :data:`~sb3_pgx.envs.pid.MUJOCO_TUNED_GAINS` for the MuJoCo one).
 
 Observations may be single (``(d,)``) or batched (``(n, d)``); actions come back with the same batch shape.
 """

@@ -77,6 +77,17 @@ class Disturbances:
         check_positive("wheel_base", self.wheel_base)
 
     @property
+    def affects_drive(self) -> bool:
+        """Whether the realised (u, ω) can differ from the command."""
+        return bool(
+            self.actuation_lag > 0
+            or self.max_acceleration is not None
+            or self.max_wheel_speed is not None
+            or self.slip > 0
+            or self.parameter_mismatch > 0
+        )
+
+    @property
     def senses_noise(self) -> bool:
         """Whether the measured pose differs from the true one."""
         return self.position_noise > 0 or self.heading_noise > 0

@@ -58,6 +58,22 @@ _MODEL = """
 """
 
 
+def _mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError as error:  # pragma: no cover - depends on the installed extras
+        raise ImportError("robot='mujoco' needs the mujoco package: pip install sb3-pgx[mujoco]") from error
+    return mujoco
+
+
+def substeps(dt: float, timestep: float) -> int:
+    """MuJoCo steps per env step; ``ValueError`` unless ``dt`` is a whole number (≥ 1) of timesteps."""
+    n = round(dt / timestep)
+    if n < 1 or abs(n * timestep - dt) > 1e-9 * max(dt, 1.0):
+        raise ValueError(f"dt must be a multiple of the MuJoCo robot's timestep {timestep} s, got {dt!r}")
+    return n
+
+
 class MujocoDifferentialDrive:
     """The MuJoCo robot: reset to a pose, drive with (u, ω) for ``dt`` seconds, read the pose back.
 
@@ -71,11 +87,7 @@ class MujocoDifferentialDrive:
     def __init__(
         self, timestep: float = 0.005, kv: float = 0.5, max_torque: float = 0.3, friction: float = 0.9, mass: float = 2.0
     ) -> None:
-        try:
-            import mujoco
-        except ImportError as error:  # pragma: no cover - depends on the installed extras
-            raise ImportError("robot='mujoco' needs the mujoco package: pip install sb3-pgx[mujoco]") from error
-        self._mujoco = mujoco
+        mujoco = _mujoco()
         caster_radius = 0.02
         xml = _MODEL.format(
             timestep=timestep,
@@ -94,16 +106,17 @@ class MujocoDifferentialDrive:
 
     def reset(self, pose: NDArray[np.float64]) -> None:
         """Put the robot at rest at ``pose`` (x, y, θ) on the floor."""
-        self._mujoco.mj_resetData(self.model, self.data)
+        _mujoco().mj_resetData(self.model, self.data)
         x, y, theta = pose
         self.data.qpos[:7] = [x, y, WHEEL_RADIUS, math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)]
-        self._mujoco.mj_forward(self.model, self.data)
+        _mujoco().mj_forward(self.model, self.data)
 
     def step(self, speed: float, turn_rate: float, dt: float) -> NDArray[np.float64]:
-        """Drive with wheel-speed targets for (u, ω) during ``dt`` seconds; the pose (x, y, θ) afterwards."""
+        """Drive with wheel-speed targets for (u, ω) during ``dt`` seconds (a multiple of the timestep); the pose
+        (x, y, θ) afterwards."""
         half_base = WHEEL_BASE / 2
         self.data.ctrl[:] = [(speed - turn_rate * half_base) / WHEEL_RADIUS, (speed + turn_rate * half_base) / WHEEL_RADIUS]
-        self._mujoco.mj_step(self.model, self.data, nstep=max(1, round(dt / self.timestep)))
+        _mujoco().mj_step(self.model, self.data, nstep=substeps(dt, self.timestep))
         return self.pose()
 
     def pose(self) -> NDArray[np.float64]:

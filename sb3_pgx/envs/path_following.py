@@ -24,7 +24,7 @@ Observations (float32, metres and radians, robot frame: x ahead of the robot, y 
 * ``observation="full"``: the rich observation with, between the points and the four scalars, the path's
   curvature (1/m) at each look-ahead point and the rate of the signed offset (m/s, 0 at the first step): what a
   gain schedule needs to tell a bend ahead from a straight, and a growing error from a shrinking one. Curvatures are
-  clipped to ±max(max_curvature, 1) (1/m).
+  clipped to ±max(max_curvature, 1) (1/m) and the offset rate to ±2·max_speed (large sensor noise reaches it).
 
 With obstacles (``n_obstacles > 0``, see :mod:`sb3_pgx.envs.obstacles`) every observation adds, before the four
 scalars of the rich and full ones, ``n_observed_obstacles`` rows (x_r, y_r, radius) of the nearest obstacles in the
@@ -41,7 +41,8 @@ the gains as residuals around the hand-tuned ones (:class:`~sb3_pgx.envs.pid.Res
 Disturbances (``disturbances="realistic"``, a dict or :class:`~sb3_pgx.envs.disturbances.Disturbances`; ``None``
 by default): sensor noise on the pose the observation and the controllers see, and a drive train with lag,
 saturation, bounded acceleration, slip and mismatched wheel parameters between the command and the motion (see
-:mod:`sb3_pgx.envs.disturbances`). Cross-track error, success and the reward use the true pose.
+:mod:`sb3_pgx.envs.disturbances`). Cross-track error, success, collisions and the reward's error terms use the true
+pose; the shaped reward's direction term uses the target the agent was shown (from the measured pose).
 
 Robots: ``robot="kinematic"`` (default) integrates the unicycle model; ``robot="mujoco"`` drives a simulated
 differential-drive robot with wheels, inertia and friction (:mod:`sb3_pgx.envs.mujoco_robot`; registered as
@@ -217,9 +218,10 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.robot = check_choice("robot", robot, ROBOTS)
         self._robot: Any = None
         if self.robot == "mujoco":
-            from sb3_pgx.envs.mujoco_robot import MujocoDifferentialDrive  # imported only when asked for: needs mujoco
+            from sb3_pgx.envs.mujoco_robot import MujocoDifferentialDrive, substeps  # only when asked for: needs mujoco
 
             self._robot = MujocoDifferentialDrive()
+            substeps(self.dt, self._robot.timestep)  # dt must be whole MuJoCo steps
         self.path_length = check_positive("path_length", path_length)
         self.max_curvature = check_non_negative("max_curvature", max_curvature)
         self.n_curvature_modes = check_int("n_curvature_modes", n_curvature_modes, 1)
@@ -248,7 +250,9 @@ class PathFollowingEnv(gym.Env[np.ndarray, np.ndarray]):
                 " use action_mode='residual' on PathFollowing-v0, or PathFollowingPID-v0"
             )
         self.disturbances = make_disturbances(disturbances)
-        self._drive = None if self.disturbances is None else DriveTrain(self.disturbances, self.limits.max_speed, self.dt)
+        self._drive: DriveTrain | None = None
+        if self.disturbances is not None and self.disturbances.affects_drive:
+            self._drive = DriveTrain(self.disturbances, self.limits.max_speed, self.dt)
         self.n_obstacles = check_int("n_obstacles", n_obstacles, 0)
         self.obstacle_radius = check_range("obstacle_radius", obstacle_radius, 0.0, open_minimum=True)
         self.obstacle_offset = check_non_negative("obstacle_offset", obstacle_offset)
@@ -636,7 +640,8 @@ class PathFollowingPIDEnv(PathFollowingEnv):
     Action ``a ∈ [-1, 1]^4`` maps affinely to (K_p, K_i, K_d, ε) within the given ranges (see
     :class:`~sb3_pgx.envs.pid.GainRanges`); with ``action_mode="residual"`` it selects
     ``nominal_gains · residual_factor^a`` (:class:`~sb3_pgx.envs.pid.ResidualGains`), so action 0 drives exactly
-    as :class:`~sb3_pgx.envs.FixedGainsPolicy` does. Each step the controller (see :mod:`sb3_pgx.envs.pid`) takes the
+    with the nominal gains (with the default ones, as :class:`~sb3_pgx.envs.FixedGainsPolicy` does). Each step the
+    controller (see :mod:`sb3_pgx.envs.pid`) takes the
     holonomic point p = (x + ε cos θ, y + ε sin θ), its closest path point (searched ahead of the robot's
     progress), the signed error e of p from the path and the path tangent there, computes
     ṗ = v_ref·t̂ − PID(e)·n̂, turns it into (u, ω) by feedback linearisation and clips them to the robot's limits.

@@ -17,6 +17,7 @@ K_i in 1/s², K_d dimensionless, ε in m. All functions here take NumPy arrays (
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,7 +123,7 @@ class ResidualGains:
         for name, value in zip(("kp", "ki", "kd", "epsilon"), self._nominal):
             if not value > 0:
                 raise ValueError(f"nominal_gains.{name} must be > 0 for action_mode='residual', got {value!r}")
-        if not (isinstance(self.factor, (int, float)) and math.isfinite(self.factor) and self.factor > 1):
+        if not (isinstance(self.factor, numbers.Real) and math.isfinite(self.factor) and self.factor > 1):
             raise ValueError(f"residual_factor must be a finite number > 1, got {self.factor!r}")
 
     @property
