@@ -248,8 +248,32 @@ def report(name: str, records: Path, out: Path) -> int:
             lines += ["", f"![trajectories, condition {condition}]({plot})"]
         lines.append("")
     (out / f"{name}_paths.md").write_text("\n".join(lines))
+    snippet = out / "snippets" / f"{name}_paths.md"
+    snippet.parent.mkdir(exist_ok=True)
+    snippet.write_text(headline(learned, classical) + "\n")
     print(f"wrote {out / f'{name}_paths.md'}")
     return 0
+
+
+def headline(learned: dict[str, dict[tuple[str, str], list]], classical: dict[str, Any]) -> str:
+    """One line per condition: the learner with the lowest mean error against the fixed gains and the best controller."""
+    parts = []
+    for condition in sorted(learned):
+        controls = {n: seed_summary(c["per_path"])["mean_e"] for n, c in classical.get(condition, {}).items()}
+        means = {
+            key: [seed_summary(run["after_run"]["per_path"])["mean_e"] for run in runs]
+            for key, runs in learned[condition].items()
+        }
+        (label, env), errors = min(means.items(), key=lambda item: float(np.mean(item[1])))
+        text = f"`{condition}`: `{label}` on {env} {fmt(errors, 100)} cm ({len(errors)} seeds)"
+        if "fixed tuned gains" in controls:
+            fixed = controls["fixed tuned gains"]
+            text += f", {np.mean(errors) / fixed:.2f}x the fixed tuned gains' {100 * fixed:.2f} cm"
+        if controls:
+            best_name, best = min(controls.items(), key=lambda item: item[1])
+            text += f", {np.mean(errors) / best:.2f}x the best controller's ({best_name}, {100 * best:.2f} cm)"
+        parts.append(text)
+    return "; ".join(parts) if parts else "no evaluated runs yet"
 
 
 def row(

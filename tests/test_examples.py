@@ -114,3 +114,5 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
     fixed = next(line for line in report.splitlines() if line.startswith("| fixed tuned gains |"))
     assert " | 1.00x | " in fixed  # its own error over itself
     assert (results / "pf_paths_kinematic-realistic.png").stat().st_size > 0
+    headline = (results / "snippets" / "pf_paths.md").read_text()
+    assert headline.startswith("`kinematic-realistic`: `ddpg` on PathFollowing-v0 ") and "the fixed tuned gains'" in headline
