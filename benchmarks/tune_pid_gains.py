@@ -24,7 +24,7 @@ from sb3_pgx.envs import FixedGainsPolicy, PathFollowingPIDEnv, PIDGains
 
 #: every gain > 0, so that ``action_mode="residual"`` (multiplicative residuals) can scale each of them
 GRID = {
-    "kp": (2.0, 3.0, 4.0, 6.0, 8.0),
+    "kp": (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0),
     "ki": (0.1, 0.3, 0.6),
     "kd": (0.05, 0.1, 0.3),
     "epsilon": (0.05, 0.1, 0.2),
