@@ -186,10 +186,13 @@ def test_a_segment_counts_its_steps() -> None:
 @st.composite
 def path_following_keywords(draw: st.DrawFn) -> dict:
     """Keywords of the path-following envs drawn within their documented ranges."""
+    robot = draw(st.sampled_from(ROBOTS))
+    # the MuJoCo robot's time step is a whole number of its 5 ms physics steps
+    dt = draw(st.integers(4, 60).map(lambda n: n * 0.005) if robot == "mujoco" else st.floats(0.02, 0.3))
     return {
         "max_speed": draw(st.floats(0.1, 2.0)),
         "max_turn_rate": draw(st.floats(0.2, 4.0)),
-        "dt": draw(st.floats(0.02, 0.3)),
+        "dt": dt,
         "integrator": draw(st.sampled_from(INTEGRATORS)),
         "path_length": draw(st.floats(1.0, 12.0)),
         "max_curvature": draw(st.floats(0.0, 2.0)),
@@ -207,7 +210,7 @@ def path_following_keywords(draw: st.DrawFn) -> dict:
         "reward": draw(st.sampled_from(["shaped", "vector_field"])),  # "tracking" is a cost of another scale
         "disturbances": draw(st.sampled_from([None, *DISTURBANCE_PRESETS])),
         "n_obstacles": draw(st.integers(0, 4)),
-        "robot": draw(st.sampled_from(ROBOTS)),
+        "robot": robot,
     }
 
 
