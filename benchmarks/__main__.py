@@ -141,7 +141,9 @@ def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
         module = importlib.import_module(Path(script).stem)
         status = max(status, int(module.main([*args, "--records", str(RECORDS), "--out", str(out)]) or 0))
     if out == RESULTS:
-        for path in quote_snippets({name}):
+        # the study's headline, and those of its further reports (``<name>_<report>``, e.g. path_following_paths)
+        headlines = {name, *(p.stem for p in SNIPPETS.glob(f"{name}_*.md"))}
+        for path in quote_snippets(headlines):
             print(f"quoted the new headline of {name} in {path.relative_to(BENCHMARKS.parent)}")
     return status
 
