@@ -186,6 +186,9 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         parser.error(
             "--budget takes ENV=N, --conf takes ALGO=PATH, --variant takes LABEL=ALGO[:PATH] and --params LABEL=OVERRIDES"
         )
+    if args.after_run and args.backend == "ray":
+        # a Ray task's model stays on its node (only records come back), so the driver has nothing to evaluate
+        parser.error("--after-run needs the local backend: the Ray backend does not bring the trained models back")
     if unknown := sorted({key.partition("@")[0] for key in args.params} - set(args.algos)):
         parser.error(f"--params for label(s) not in --algos: {', '.join(unknown)}")
     if args.params and {"-params", "--hyperparams"} & set(extra):

@@ -178,6 +178,13 @@ def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> 
     assert run.run_after(tmp_path, argparse.Namespace(after_run="random_scores.py --help", threads=1)) == ""
 
 
+def test_after_run_steps_need_the_local_backend() -> None:
+    args = ["--name", "g", "--algos", "ppg", "--envs", "CartPole-v1", "--backend", "ray", "--dry-run"]
+    command = [sys.executable, str(BENCHMARKS / "run.py"), *args, "--after-run", "path_following.py evaluate-run"]
+    refused = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT, check=False)
+    assert refused.returncode == 2 and "--after-run needs the local backend" in refused.stderr
+
+
 def test_a_run_whose_after_run_step_failed_gets_that_step_again_not_a_retraining(tmp_path: Path) -> None:
     run, grid = benchmark_module("run"), benchmark_module("grid")
     trained, untrained = grid.RunSpec("a", "CartPole-v1", 0), grid.RunSpec("a", "CartPole-v1", 1)
