@@ -86,10 +86,12 @@ def episode_metrics(results: list[EpisodeResult]) -> dict[str, list]:
     }
 
 
-def evaluation(policy: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> dict[str, Any]:
+def evaluation(policy_for: Any, env_id: str, env_kwargs: dict[str, Any], seeds: list[int]) -> dict[str, Any]:
+    """Per-path metrics of the policy ``policy_for(env)`` (a controller's ``for_env``, or a trained model) on ``seeds``."""
     env = gym.make(env_id, **env_kwargs)
+    policy = policy_for(env)
     try:
-        results = [run_episode(policy(env) if callable(policy) else policy, env, seed=seed) for seed in seeds]
+        results = [run_episode(policy, env, seed=seed) for seed in seeds]
     finally:
         env.close()
     return {
@@ -127,7 +129,7 @@ def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
     model, _ = load_model(exp_dir / f"{run['env']}.zip")
     seeds = list(range(first_seed, first_seed + n_paths))
     env_kwargs = {**run_env_kwargs(exp_dir), "warmup_episodes": 0}  # held-out paths, not goal-reaching warm-ups
-    result = evaluation(model, run["env"], env_kwargs, seeds)
+    result = evaluation(lambda env: model, run["env"], env_kwargs, seeds)
     (folder / AFTER_RUN_FILE).write_text(json.dumps(result))
     success = np.mean(result["per_path"]["success"])
     error = np.mean(result["per_path"]["mean_cross_track"])

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_pgx.common.checks import check_between, check_non_negative, check_positive
+from sb3_pgx.common.checks import check_between, check_fraction, check_non_negative, check_positive
 
 
 @dataclass(frozen=True)
@@ -67,9 +67,7 @@ class Disturbances:
         check_non_negative("actuation_lag", self.actuation_lag)
         check_positive("max_acceleration", self.max_acceleration, allow_none=True)
         check_positive("max_wheel_speed", self.max_wheel_speed, allow_none=True)
-        check_between("slip", self.slip, 0.0, 1.0)
-        if self.slip >= 1.0:
-            raise ValueError(f"slip must be in [0, 1), got {self.slip!r}")
+        check_fraction("slip", self.slip, closed_above=False)
         check_between("parameter_mismatch", self.parameter_mismatch, 0.0, 0.5)
         if self.parameter_mismatch >= 0.5:
             raise ValueError(f"parameter_mismatch must be in [0, 0.5), got {self.parameter_mismatch!r}")
