@@ -261,12 +261,13 @@ def with_default_conf_file(argv: Sequence[str]) -> list[str]:
     return [*args, "--conf-file", str(conf)]
 
 
-def patch_zoo_trial_zero_and_eval_env_kwargs() -> None:
+def patch_zoo_trial_loading_and_eval_env_kwargs() -> None:
     """Two fixes to rl-zoo3 2.9's ``ExperimentManager``, applied once before ``train``.
 
-    * ``--trial-id 0``: the zoo tests ``if self.trial_id:`` before reading a stored trial, so trial 0 (often the best
-      one of a short study) silently trains the YAML defaults instead. We apply trial 0 in the order the zoo applies
-      any other trial: YAML, then the trial, then ``-params``.
+    * ``--trial-id``: the zoo tests ``if self.trial_id:`` before reading a stored trial, so trial 0 (often the best
+      one of a short study) silently trains the YAML defaults instead; and a trial's ``policy_kwargs`` replace the
+      entry's, dropping e.g. its features extractor. We apply every trial in the zoo's order (YAML, then the trial,
+      then ``-params``), its ``policy_kwargs`` over the entry's (``refine_policy_kwargs``), as the trials trained.
     * ``env_kwargs`` in a YAML entry reach the training envs but not the evaluation env (the zoo copies them only
       from ``--env-kwargs``), so an entry that changes the observation space crashes at the first evaluation. Unless
       ``--eval-env-kwargs`` is given, the evaluation env now gets the training env's keywords, as the zoo's own
@@ -276,16 +277,24 @@ def patch_zoo_trial_zero_and_eval_env_kwargs() -> None:
 
     from rl_zoo3.exp_manager import ExperimentManager
 
+    from sb3_pgx.samplers import refine_policy_kwargs
+    from sb3_pgx.zoo import zoo_policy_kwargs
+
     if getattr(ExperimentManager, "_sb3_pgx_patched", False):
         return
     read_hyperparameters = ExperimentManager.read_hyperparameters
     preprocess_hyperparameters = ExperimentManager._preprocess_hyperparams
 
-    def read_with_trial_zero(self: ExperimentManager) -> tuple[dict, dict]:
-        hyperparams, saved = read_hyperparameters(self)
-        if self.trial_id == 0 and self.storage and self.study_name:
-            print("Loading trial 0 from Optuna study...")
-            hyperparams.update(self.load_trial(self.storage, self.study_name, 0))
+    def read_with_trial(self: ExperimentManager) -> tuple[dict, dict]:
+        trial_id, self.trial_id = self.trial_id, None  # the zoo's own loading would skip trial 0
+        try:
+            hyperparams, saved = read_hyperparameters(self)
+        finally:
+            self.trial_id = trial_id
+        if trial_id is not None and self.storage and self.study_name:
+            print(f"Loading trial {trial_id} from Optuna study...")
+            trial = self.load_trial(self.storage, self.study_name, trial_id)
+            hyperparams.update(refine_policy_kwargs(zoo_policy_kwargs(hyperparams.get("policy_kwargs")), trial))
             hyperparams.update(self.custom_hyperparams or {})
             saved = OrderedDict((key, hyperparams[key]) for key in sorted(hyperparams))
         return hyperparams, saved
@@ -296,7 +305,7 @@ def patch_zoo_trial_zero_and_eval_env_kwargs() -> None:
             self.eval_env_kwargs = self.env_kwargs
         return result
 
-    ExperimentManager.read_hyperparameters = read_with_trial_zero  # type: ignore[method-assign]
+    ExperimentManager.read_hyperparameters = read_with_trial  # type: ignore[method-assign]
     ExperimentManager._preprocess_hyperparams = preprocess_with_eval_env_kwargs  # type: ignore[method-assign]
     ExperimentManager._sb3_pgx_patched = True  # type: ignore[attr-defined]
 
@@ -563,6 +572,25 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             result = super()._preprocess_hyperparams(hyperparams)
             check_hyperparameter_names(self.algo, result[0], self.custom_hyperparams, self.config)
             return result
+
+        def hyperparameters_optimization(self) -> None:
+            # a trial's sampled policy_kwargs refine the entry's (which keeps e.g. its features extractor) instead of
+            # replacing them, as when the trial is trained again with --trial-id
+            from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+
+            from sb3_pgx.samplers import refine_policy_kwargs
+
+            sample = HYPERPARAMS_SAMPLER[self.algo]
+            entry = self._hyperparams.get("policy_kwargs")
+
+            def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+                return refine_policy_kwargs(entry, sample(trial, n_actions, n_envs, additional_args))
+
+            HYPERPARAMS_SAMPLER[self.algo] = refined_sample
+            try:
+                super().hyperparameters_optimization()
+            finally:
+                HYPERPARAMS_SAMPLER[self.algo] = sample
 
         def _preprocess_action_noise(
             self, hyperparams: dict[str, Any], saved_hyperparams: dict[str, Any], env: VecEnv
@@ -836,7 +864,7 @@ def train(argv: Sequence[str], prog: str) -> None:
     if resume_from is not None:
         argv = [*argv, "-i", resume_from]
     check_train_arguments(argv)
-    patch_zoo_trial_zero_and_eval_env_kwargs()
+    patch_zoo_trial_loading_and_eval_env_kwargs()
     create_shared_study(argv)
     run = TrainingRun(
         optimizing=is_tuning(argv),

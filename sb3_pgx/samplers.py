@@ -18,7 +18,7 @@ from collections.abc import Callable
 from typing import Any
 
 import optuna
-from rl_zoo3.hyperparams_opt import convert_onpolicy_params
+from rl_zoo3.hyperparams_opt import convert_onpolicy_params, sample_ppo_params
 
 Params = dict[str, Any]
 #: draws a trial's raw parameters; the second argument is rl-zoo3's ``n_actions``
@@ -38,11 +38,9 @@ def _suggest_rollout(trial: optuna.Trial, n_actions: int = 0) -> None:
 
 
 def _suggest_ppo(trial: optuna.Trial, n_actions: int = 0) -> None:
-    _suggest_rollout(trial)
-    trial.suggest_float("ent_coef", 1e-8, 0.05, log=True)
-    trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
-    trial.suggest_categorical("n_epochs", [1, 2, 4, 10])
-    trial.suggest_float("max_grad_norm", 0.3, 2.0)
+    # rl-zoo3's PPO sampler itself, so that a variant of PPO (PPG, AdaptiveKLPPO, K-fold PPO) searches PPO's own
+    # space plus its keys and a tuning of both at equal trial budgets compares like with like
+    sample_ppo_params(trial, n_actions, 1, {})
 
 
 #: range of a KL bound per action dimension (sb3-contrib TRPO's ``target_kl``, KL averaged over action dimensions)
@@ -86,11 +84,16 @@ def suggest_ppg(trial: optuna.Trial, n_actions: int = 0) -> None:
     trial.suggest_categorical("n_aux_epochs", [2, 4, 6, 9])
     trial.suggest_float("beta_clone", 0.1, 10.0, log=True)
     trial.suggest_int("aux_batch_size_pow", 6, 11)
+    # the layout of the policy and value networks (PPG's "dual" separate networks, "shared" one network with an
+    # auxiliary value head, "detach" that network with the value head on detached features)
+    trial.suggest_categorical("arch", ["dual", "shared", "detach"])
 
 
 def convert_ppg(params: Params) -> Params:
     kwargs = _convert_rollout(params, (*PPO_KEYS, "n_value_epochs", "n_policy_iterations", "n_aux_epochs", "beta_clone"))
     kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], kwargs["n_steps"] * kwargs["n_policy_iterations"])
+    if "arch" in params:  # (trials stored by sb3-pgx 0.2 and earlier did not tune it: the entry's arch stays)
+        kwargs["arch"] = params["arch"]
     return kwargs
 
 
@@ -166,6 +169,15 @@ def convert_acktr(params: Params) -> Params:
     kwargs = _convert_rollout(raw, ("kl_clip", "kfac_damping", "ent_coef"))
     del kwargs["batch_size"]
     return kwargs
+
+
+def refine_policy_kwargs(entry: dict[str, Any] | None, keywords: Params) -> Params:
+    """A trial's keywords to apply over a hyperparameter entry: the ``policy_kwargs`` the sampler drew (``net_arch``,
+    ``activation_fn``) update the entry's ``policy_kwargs`` instead of replacing them, so that what the sampler does
+    not tune — a features extractor such as ``MinAtarCNN``, ``log_std_init`` — stays the entry's."""
+    if not entry or "policy_kwargs" not in keywords:
+        return keywords
+    return {**keywords, "policy_kwargs": {**entry, **keywords["policy_kwargs"]}}
 
 
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)

@@ -8,6 +8,7 @@ and ``enjoy()`` run, so adding our keys before calling them is all that is neede
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from stable_baselines3.common.base_class import BaseAlgorithm
 
@@ -49,6 +50,16 @@ def register_algorithms() -> None:
     from sb3_pgx.common.torch_layers import MinAtarCNN
 
     rl_zoo3.exp_manager.MinAtarCNN = MinAtarCNN  # type: ignore[attr-defined]
+
+
+def zoo_policy_kwargs(value: str | dict[str, Any] | None) -> dict[str, Any] | None:
+    """A YAML entry's ``policy_kwargs`` as the dict rl-zoo3 makes of it: a string is evaluated in the namespace of
+    rl-zoo3's ``exp_manager`` module, as the zoo does (``register_algorithms`` puts our features extractors there)."""
+    if not isinstance(value, str):
+        return value
+    import rl_zoo3.exp_manager
+
+    return eval(value, vars(rl_zoo3.exp_manager))  # the zoo's own evaluation of the same trusted YAML string
 
 
 def hyperparams_dir() -> Path:

@@ -108,3 +108,48 @@ def test_command_line_tells_the_samplers_the_kl_terms(action, expected):
     low, high = KL_PER_DIMENSION
     assert low * expected <= min(draws) and max(draws) <= high * expected
     assert expected == 1 or max(draws) > high  # more than one term: the range reaches past one term's
+
+
+@pytest.mark.parametrize("algo", ["ppg", "ppo_kl", "ppo_kfold"])
+def test_variants_of_ppo_search_ppos_own_space(algo):
+    """A tuning of PPO and of a variant of it at equal trial budgets compares like with like: the variant's search
+    space holds rl-zoo3's PPO space, the same names with the same distributions."""
+    from rl_zoo3.hyperparams_opt import sample_ppo_params
+
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    ppo, variant = study.ask(), study.ask()
+    sample_ppo_params(ppo, 0, 1, {})
+    zoo_sampler(algo)(variant, 0, 1, {})
+    assert ppo.distributions and set(ppo.distributions) < set(variant.distributions)
+    for name, distribution in ppo.distributions.items():
+        assert variant.distributions[name] == distribution, name
+
+
+def test_ppg_tunes_its_network_layout():
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=2))
+    drawn = set()
+    for _ in range(30):
+        trial = study.ask()
+        kwargs = zoo_sampler("ppg")(trial, 0, 1, {})
+        drawn.add(kwargs["arch"])
+        study.tell(trial, 0.0)
+    assert drawn == {"dual", "shared", "detach"}
+    # a trial stored before the layout was tuned converts without one, so the entry's layout stays
+    old = dict(trial.params)
+    del old["arch"]
+    assert "arch" not in SAMPLERS["ppg"][1](old)
+
+
+def test_sampled_policy_kwargs_refine_the_entrys():
+    from torch import nn
+
+    from sb3_pgx.common.torch_layers import MinAtarCNN
+    from sb3_pgx.samplers import refine_policy_kwargs
+
+    sampled = {"n_steps": 64, "policy_kwargs": {"net_arch": [64], "activation_fn": nn.ReLU}}
+    entry = {"features_extractor_class": MinAtarCNN, "net_arch": []}
+    refined = refine_policy_kwargs(entry, sampled)
+    assert refined["policy_kwargs"] == {"features_extractor_class": MinAtarCNN, "net_arch": [64], "activation_fn": nn.ReLU}
+    assert refined["n_steps"] == 64 and entry == {"features_extractor_class": MinAtarCNN, "net_arch": []}
+    assert refine_policy_kwargs(None, sampled) == sampled
+    assert refine_policy_kwargs(entry, {"n_steps": 64}) == {"n_steps": 64}

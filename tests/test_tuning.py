@@ -73,11 +73,11 @@ def run_workers(url: str, tmp_path: Path) -> list[subprocess.CompletedProcess]:
     return [subprocess.CompletedProcess(w.args, w.returncode, out, "") for w, out in zip(workers, outputs)]
 
 
-def retrain(url: str, trial_id: int, tmp_path: Path) -> dict:
-    """Train trial ``trial_id`` again and return the hyperparameters rl-zoo3 saved for the run."""
+def retrain(url: str, trial_id: int, tmp_path: Path, *args: str) -> dict:
+    """Train trial ``trial_id`` again (with more ``args``) and return the hyperparameters rl-zoo3 saved for the run."""
     folder = tmp_path / f"trial{trial_id}"
     done = subprocess.run(
-        cli("--storage", url, "--study-name", "shared", "--trial-id", str(trial_id), "-f", str(folder), *TRIAL_ARGS),
+        cli("--storage", url, "--study-name", "shared", "--trial-id", str(trial_id), "-f", str(folder), *TRIAL_ARGS, *args),
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -129,3 +129,35 @@ def test_trial_zero_reloads_too(tmp_path):
     assert_trial_config(saved, frozen)
     defaults = yaml.safe_load((Path(__file__).parents[1] / "hyperparams" / "ppg.yml").read_text())["CartPole-v1"]
     assert (saved["n_steps"], saved["beta_clone"]) != (defaults["n_steps"], defaults.get("beta_clone", 1.0))
+
+
+def test_trials_keep_the_entrys_policy_kwargs(tmp_path):
+    """The sampler tunes ``net_arch`` and ``activation_fn``; the rest of the entry's ``policy_kwargs`` (here
+    ``ortho_init``; for MinAtar its features extractor) stays, in the trials and when a trial is trained again."""
+    from sb3_pgx import PPG
+
+    defaults = yaml.safe_load((Path(__file__).parents[1] / "hyperparams" / "ppg.yml").read_text())["CartPole-v1"]
+    conf = tmp_path / "ppg.yml"
+    conf.write_text(yaml.safe_dump({"CartPole-v1": {**defaults, "policy_kwargs": "dict(ortho_init=False)"}}))
+    url = storage_url("journal", tmp_path)
+    tuned = subprocess.run(
+        cli(
+            *("-optimize", "--n-trials", "1", "--sampler", "random", "--pruner", "none", "--storage", url),
+            *("--study-name", "shared", "--no-optim-plots", "--conf-file", str(conf)),
+            *("--optimization-log-path", str(tmp_path / "trials"), "-f", str(tmp_path / "worker"), *TRIAL_ARGS),
+        ),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert tuned.returncode == 0, tuned.stdout[-2000:] + tuned.stderr[-3000:]
+    trial = load_study(url, "shared").trials[0]
+    expected = SAMPLERS["ppg"][1](trial.params)["policy_kwargs"]
+    policy_kwargs = PPG.load(tmp_path / "trials" / "trial_0" / "best_model.zip").policy_kwargs
+    assert policy_kwargs["ortho_init"] is False
+    assert (policy_kwargs["net_arch"], policy_kwargs["activation_fn"]) == (expected["net_arch"], expected["activation_fn"])
+
+    saved = retrain(url, 0, tmp_path, "--conf-file", str(conf))
+    assert saved["policy_kwargs"]["ortho_init"] is False
+    assert saved["policy_kwargs"]["net_arch"] == expected["net_arch"]
