@@ -5,6 +5,8 @@
     python -m benchmarks run ppg_lunarlander --dry-run
     python -m benchmarks report ppg_lunarlander    # benchmarks/results/ppg_lunarlander.md and its plots
     python -m benchmarks report --all --check      # exit 0 only if every study's report equals its rebuild
+    python -m benchmarks tune minatar_breakout     # a tuning of benchmarks/tunings/: run or resume its Optuna studies
+    python -m benchmarks report minatar_breakout   # its records and benchmarks/results/tuning_minatar_breakout.md
 
 Run it from the repository's root. ``run`` trains into ``benchmarks/logs/<study>/`` (not committed: models, monitor
 files, logs); ``report`` first writes the run record of every finished run there into ``benchmarks/records/<study>/``
@@ -29,6 +31,7 @@ BENCHMARKS = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCHMARKS))  # the scripts import one another (grid, run, report) as top-level modules
 
 import records  # noqa: E402
+import tune  # noqa: E402
 from study import Study, StudyError, load_study, study_names  # noqa: E402
 
 LOGS = BENCHMARKS / "logs"
@@ -97,7 +100,35 @@ def list_studies() -> int:
     print(f"{'study':<{width}}  recorded  {'report':<{report_width}}  title")
     for name, runs, report, title in rows:
         print(f"{name:<{width}}  {runs:>8}  {report:<{report_width}}  {title}")
+    print("\ntunings (benchmarks/tunings/; recorded: studies with records / variants x envs)")
+    for name in tune.tuning_names():
+        tuning = tune.load_tuning(name)
+        recorded = f"{len(tune.load_records(tuning))}/{len(tuning.pairs())}"
+        print(f"{name:<{width}}  {recorded:>8}  tuning_{name}.md  {tuning.title}")
     return 0
+
+
+def report_tuning(name: str, out: Path = RESULTS) -> int:
+    tuning = tune.load_tuning(name)
+    for path in tune.collect(tuning):
+        print(f"recorded {path.relative_to(BENCHMARKS.parent)}")
+    print(f"wrote {tune.report_tuning(tuning, out).relative_to(BENCHMARKS.parent)}")
+    return 0
+
+
+def check_tunings(written: set[str]) -> int:
+    """Check every tuning with records; the number that fail."""
+    failures = 0
+    for name in tune.tuning_names():
+        tuning = tune.load_tuning(name)
+        if not tune.load_records(tuning):
+            print(f"tuning {name}: no trials recorded yet, no report")
+            continue
+        problem = tune.check_tuning(tuning, RESULTS)
+        written.add(f"tuning_{name}.md")
+        failures += bool(problem)
+        print(f"tuning {name}: {problem or 'equals its rebuild'}")
+    return failures
 
 
 def report_files(study: Study) -> list[str]:
@@ -206,6 +237,7 @@ def check_reports(names: list[str]) -> int:
         failures += bool(problem)
         print(f"{name}: {problem or 'equals its rebuild'}")
     print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
+    failures += check_tunings(written)
     others = sorted(p.name for p in RESULTS.glob("*.md") if p.name not in written)
     if others:
         print(f"not built from run records (written by measurement scripts): {', '.join(others)}")
@@ -230,8 +262,13 @@ def main(argv: list[str] | None = None) -> int:
     run_parser.add_argument("--oversubscribe", action="store_true", help="allow more threads than CPUs")
     run_parser.add_argument("--backend", choices=("local", "ray"), default="local", help="where runs train (default local)")
     run_parser.add_argument("--ray-address", help="a running Ray cluster (with --backend ray; default: a local one)")
-    report_parser = commands.add_parser("report", help="build a study's report from its finished runs")
-    report_parser.add_argument("study", nargs="?", help="the study (or --all)")
+    tune_parser = commands.add_parser("tune", help="run or resume a tuning (benchmarks/tunings/)")
+    tune_parser.add_argument("tuning")
+    tune_parser.add_argument("--workers", type=int, help="processes per Optuna study (default: the tuning file's)")
+    tune_parser.add_argument("--variants", nargs="+", metavar="LABEL", help="only these variants (default: all)")
+    tune_parser.add_argument("--dry-run", action="store_true", help="print the worker commands, run nothing")
+    report_parser = commands.add_parser("report", help="build a study's (or a tuning's) report from its records")
+    report_parser.add_argument("study", nargs="?", help="the study or tuning (or --all)")
     report_parser.add_argument("--all", action="store_true", help="every study")
     report_parser.add_argument("--check", action="store_true", help="rebuild elsewhere and compare with the committed report")
     args = parser.parse_args(argv)
@@ -244,11 +281,18 @@ def main(argv: list[str] | None = None) -> int:
             flags = [flag for flag, on in (("--dry-run", args.dry_run), ("--oversubscribe", args.oversubscribe)) if on]
             flags += ["--backend", args.backend] + (["--ray-address", args.ray_address] if args.ray_address else [])
             return run_study(args.study, args.jobs, args.threads, flags, args.variants, args.seeds)
+        if args.command == "tune":
+            tuning = tune.load_tuning(args.tuning)
+            return tune.run_tuning(tuning, workers=args.workers, labels=args.variants, dry_run=args.dry_run)
+        if args.study in tune.tuning_names() and args.study not in study_names():
+            return check_tunings(set()) if args.check else report_tuning(args.study)
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:
             return check_reports(names)
-        if args.all:  # each report once, of the studies with records
+        if args.all:  # each report once, of the studies (and tunings) with records
             names = [n for n in names if not load_study(n).reported_in and recorded_runs(load_study(n))]
+            tunings = [n for n in tune.tuning_names() if tune.load_records(tune.load_tuning(n))]
+            return max([report_study(name) for name in names] + [report_tuning(name) for name in tunings])
         return max(report_study(name) for name in names)
     except StudyError as error:
         print(f"python -m benchmarks: error: {error}", file=sys.stderr)

@@ -16,6 +16,7 @@ from types import ModuleType
 import pytest
 import yaml
 
+from sb3_pgx.samplers import SAMPLERS
 from tests.zoo import zoo_model
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
@@ -868,3 +869,85 @@ def training_processes(marker: str) -> list[int]:
     """Pids of `sb3_pgx train` processes whose command line holds ``marker`` (a Ray task's temporary folder)."""
     found = subprocess.run(["pgrep", "-f", f"sb3_pgx train .*{marker}"], capture_output=True, text=True).stdout
     return [int(pid) for pid in found.split()]
+
+
+TUNING = {
+    "title": "VPG and NPG on CartPole-v1",
+    "variants": {"vpg": {"algo": "vpg", "overrides": {"n_envs": 1}}, "npg": {"algo": "npg", "overrides": {"n_envs": 1}}},
+    "envs": ["CartPole-v1"],
+    **{"trials": 2, "budget": 256, "evaluations": 1, "eval_episodes": 2, "sampler": "random", "pruner": "none"},
+}
+
+
+def write_tuning(folder: Path, name: str, spec: dict) -> None:
+    folder.mkdir(exist_ok=True)
+    (folder / f"{name}.yml").write_text(yaml.safe_dump(spec, sort_keys=False))
+
+
+def test_a_tunings_workers_fill_every_variants_study_to_the_same_count_and_resume(tmp_path: Path) -> None:
+    """Each (variant, env) study of a tuning file is filled by two real worker processes to the file's trial count;
+    run again, it starts no worker."""
+    tune = benchmark_module("tune")
+    write_tuning(tmp_path / "tunings", "t", TUNING)
+    tuning = tune.load_tuning("t", tmp_path / "tunings")
+    logs = tmp_path / "logs"
+    assert tune.run_tuning(tuning, logs) == 0
+    for variant, env in tuning.pairs():
+        trials = tune.open_study(tune.storage_path(logs, tuning, variant, env), tune.study_name(tuning, variant, env)).trials
+        # (two workers finishing together may both have started one more trial)
+        assert 2 <= sum(t.state.name == "COMPLETE" for t in trials) == len(trials) <= 3
+    started = (logs / "t" / "vpg_CartPole-v1.json").read_text()
+    assert tune.run_tuning(tuning, logs) == 0  # resumed: nothing left to run, no worker started
+    assert (logs / "t" / "vpg_CartPole-v1.json").read_text() == started
+    assert len(json.loads(started)["invocations"]) == 1
+
+
+def test_a_tunings_records_rebuild_its_report(tmp_path: Path) -> None:
+    """The records hold every trial without machine paths; the report, built from them alone, counts the trials and
+    gives the best trial's keywords through the algorithm's converter; the check finds a report that its records do
+    not rebuild; a bad tuning file names its key."""
+    import optuna
+
+    tune, study = benchmark_module("tune"), benchmark_module("study")
+    write_tuning(tmp_path / "tunings", "t", TUNING)
+    tuning = tune.load_tuning("t", tmp_path / "tunings")
+    logs, records_dir, out = tmp_path / "logs", tmp_path / "records", tmp_path / "results"
+    for (variant, env), values in zip(tuning.pairs(), ([20.0, 80.0, None], [50.0])):
+        storage = tune.storage_path(logs, tuning, variant, env)
+        storage.parent.mkdir(parents=True, exist_ok=True)
+        journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+        trials = optuna.create_study(study_name=tune.study_name(tuning, variant, env), storage=journal, direction="maximize")
+        for value in values:
+            trial = trials.ask()
+            SAMPLERS[variant.algo][0](trial, 0)
+            trials.tell(trial, value, state=optuna.trial.TrialState.PRUNED if value is None else None)
+        tune.note_invocation(storage.with_suffix(".json"))
+
+    written = tune.collect(tuning, logs, records_dir)
+    assert [path.name for path in written] == ["vpg_CartPole-v1.json", "npg_CartPole-v1.json"]
+    assert str(tmp_path) not in written[0].read_text()  # no machine paths
+    record = json.loads(written[0].read_text())
+    assert [t["state"] for t in record["trials"]] == ["COMPLETE", "COMPLETE", "PRUNED"]
+    assert record["overrides"] == {"n_envs": "1"} and record["invocations"][0]["commit"]
+    best = tune.best_trial(record)
+    assert best["number"] == 1 and best["value"] == 80.0
+
+    report = tune.report_tuning(tuning, out, records_dir).read_text()
+    assert "| vpg | 3 | 2 | 1 | 0 | 80 | 50 |" in report  # trials, complete, pruned, failed, best, median
+    assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 50 | 50 |" in report
+    keywords = SAMPLERS["vpg"][1](best["params"])
+    entry = report.split("Best trial of `vpg` (vpg, value 80):")[1].split("```")[1]
+    assert f"  n_steps: {keywords['n_steps']}\n" in entry
+    assert f"  vf_learning_rate: {keywords['vf_learning_rate']:.4g}" in entry
+    assert (out / "tuning_t_CartPole-v1.png").is_file()
+
+    assert tune.check_tuning(tuning, out, records_dir) == ""
+    (out / "tuning_t.md").write_text(report.replace("| npg | 1", "| npg | 2"))
+    assert tune.check_tuning(tuning, out, records_dir) == "tuning_t.md differs from its rebuild"
+    assert tune.check_tuning(tuning, out, tmp_path / "none").startswith("cannot rebuild: no records")
+    write_tuning(tmp_path / "tunings", "bad", {**TUNING, "sampler": "grid"})
+    with pytest.raises(study.StudyError, match=r"'sampler' is one of \['tpe', 'random', 'skopt'\], got 'grid'"):
+        tune.load_tuning("bad", tmp_path / "tunings")
+    write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
+    with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):
+        tune.load_tuning("bad", tmp_path / "tunings")

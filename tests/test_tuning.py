@@ -21,6 +21,9 @@ from sb3_pgx.samplers import SAMPLERS
 N_TRIALS_PER_WORKER = 2
 # a CartPole trial of PPG in a few seconds: one env, one rollout, no pruning, one evaluation
 TRIAL_ARGS = ["-n", "512", "--n-evaluations", "1", "--eval-episodes", "2", "-params", "n_envs:1"]
+# seeds of the workers' random samplers whose first draws train fast (rl-zoo3's PPO space, which PPG's holds, goes
+# down to minibatches of 4 for 20 epochs over 4096 steps): the tests check the plumbing, not the draws
+WORKER_SEEDS = (32, 44)
 
 
 def cli(*args: str) -> list[str]:
@@ -67,7 +70,7 @@ def run_workers(url: str, tmp_path: Path) -> list[subprocess.CompletedProcess]:
             stderr=subprocess.STDOUT,
             text=True,
         )
-        for seed in (1, 2)
+        for seed in WORKER_SEEDS
     ]
     outputs = [worker.communicate(timeout=600)[0] for worker in workers]
     return [subprocess.CompletedProcess(w.args, w.returncode, out, "") for w, out in zip(workers, outputs)]
@@ -143,7 +146,7 @@ def test_trials_keep_the_entrys_policy_kwargs(tmp_path):
     tuned = subprocess.run(
         cli(
             *("-optimize", "--n-trials", "1", "--sampler", "random", "--pruner", "none", "--storage", url),
-            *("--study-name", "shared", "--no-optim-plots", "--conf-file", str(conf)),
+            *("--study-name", "shared", "--seed", "45", "--no-optim-plots", "--conf-file", str(conf)),
             *("--optimization-log-path", str(tmp_path / "trials"), "-f", str(tmp_path / "worker"), *TRIAL_ARGS),
         ),
         cwd=tmp_path,

@@ -20,7 +20,7 @@ import optuna
 import pytest
 
 from sb3_pgx.common.heartbeat import HEARTBEAT_ATTR, JournalHeartbeatStorage, heartbeat_storage, studies_with_heartbeats
-from tests.test_tuning import TRIAL_ARGS, assert_trial_config, cli, load_study, retrain, storage_url
+from tests.test_tuning import TRIAL_ARGS, WORKER_SEEDS, assert_trial_config, cli, load_study, retrain, storage_url
 
 MAX_TOTAL_TRIALS = 3
 HEARTBEAT = "3"  # seconds; a trial silent for 6 s is stale
@@ -45,10 +45,10 @@ def running_trials(url: str) -> list[int]:
 
 def kill_during_a_trial(url: str, tmp_path: Path) -> int:
     """Start a worker, SIGKILL it once its first trial runs, and return that trial's number."""
-    victim = worker(url, 1, tmp_path, "--heartbeat-interval", HEARTBEAT)
+    victim = worker(url, WORKER_SEEDS[0], tmp_path, "--heartbeat-interval", HEARTBEAT)
     deadline = time.monotonic() + 300
     while not (running := running_trials(url)):
-        assert victim.poll() is None, (tmp_path / "worker1.out").read_text()[-3000:]
+        assert victim.poll() is None, (tmp_path / f"worker{WORKER_SEEDS[0]}.out").read_text()[-3000:]
         assert time.monotonic() < deadline, "no trial started"
         time.sleep(0.1)
     time.sleep(1.0)  # well inside the trial (several seconds), past its first heartbeat
@@ -63,8 +63,9 @@ def test_a_killed_workers_trial_fails_and_the_study_still_completes(kind: str, t
     url = storage_url(kind, tmp_path)
     killed = kill_during_a_trial(url, tmp_path)
     assert running_trials(url) == [killed]  # what the dead worker leaves behind
-    workers = [worker(url, seed, tmp_path, "--heartbeat-interval", HEARTBEAT) for seed in (1, 2)]  # seed 1: restarted
-    for seed, process in zip((1, 2), workers):
+    # (the first: the killed worker restarted)
+    workers = [worker(url, seed, tmp_path, "--heartbeat-interval", HEARTBEAT) for seed in WORKER_SEEDS]
+    for seed, process in zip(WORKER_SEEDS, workers):
         assert process.wait(timeout=900) == 0, (tmp_path / f"worker{seed}.out").read_text()[-3000:]
 
     study = load_study(url, "shared")

@@ -1,0 +1,453 @@
+"""Hyperparameter tunings as data: ``benchmarks/tunings/<name>.yml``, run as rl-zoo3 Optuna studies through our
+command line, recorded trial by trial, reported from the records.
+
+A tuning file gives every variant the same trial budget, so that the tuned entries it produces compare fairly::
+
+    title: PPO and PPG on MinAtar Breakout-v1 at equal trial budgets
+    variants:                 # label -> zoo algorithm, optional hyperparameter file and overrides (as in a study)
+      ppo: {algo: ppo}
+      ppg: {algo: ppg}
+    envs: [MinAtar/Breakout-v1]
+    trials: 24                # per variant and env: trials that ran to the end or were pruned
+    budget: 500000            # steps per trial
+    evaluations: 5            # per trial (the pruner's checkpoints); the last one is the trial's value
+    eval_episodes: 10
+    sampler: tpe              # rl-zoo3's --sampler
+    pruner: median            # rl-zoo3's --pruner
+    workers: 2                # processes filling each variant's study at once (one torch thread each)
+    heartbeat: 60             # seconds: a killed worker's trial is marked failed after two silent intervals
+
+    python -m benchmarks tune NAME [--workers N] [--variants ...] [--dry-run]   # run or resume
+    python -m benchmarks report NAME            # records/tunings/NAME/*.json, then results/tuning_NAME.md
+
+Each (variant, env) is one Optuna study in a journal file under ``benchmarks/logs/tunings/NAME/`` (not committed),
+filled by ``workers`` processes of ``python -m sb3_pgx train -optimize`` with ``--max-total-trials``; running the
+command again resumes it. The record of each study (every trial's state, value, parameters, intermediate values and
+duration, the software and commit) is committed; the report, built from the records alone, gives per env the trials
+and best value of each variant, the best trial's keywords as an entry for a hyperparameter file, and the best value
+so far against the trial number.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import grid
+import records
+import yaml
+from study import REPO, StudyError, Variant, _distinct, _is_int, _require, _variant
+
+BENCHMARKS = Path(__file__).resolve().parent
+TUNINGS = BENCHMARKS / "tunings"
+LOGS = BENCHMARKS / "logs" / "tunings"
+RECORDS = records.RECORDS / "tunings"
+SCHEMA = "sb3-pgx-tuning-record/1"
+KEYS = {
+    "title",
+    "variants",
+    "envs",
+    "trials",
+    "budget",
+    "evaluations",
+    "eval_episodes",
+    "sampler",
+    "pruner",
+    "workers",
+    "heartbeat",
+}
+SAMPLERS = ("tpe", "random", "skopt")  # rl-zoo3's --sampler choices
+PRUNERS = ("median", "halving", "none")  # rl-zoo3's --pruner choices
+COUNTED = ("COMPLETE", "PRUNED")  # the trial states rl-zoo3's --max-total-trials counts (with RUNNING)
+STATUS_EVERY = 300.0  # seconds between progress lines
+
+
+@dataclass(frozen=True)
+class Tuning:
+    name: str
+    title: str
+    variants: tuple[Variant, ...]
+    envs: tuple[str, ...]
+    trials: int
+    budget: int
+    evaluations: int
+    eval_episodes: int
+    sampler: str = "tpe"
+    pruner: str = "median"
+    workers: int = 2
+    heartbeat: int = 60
+
+    def pairs(self) -> list[tuple[Variant, str]]:
+        return [(variant, env) for variant in self.variants for env in self.envs if env in (variant.envs or self.envs)]
+
+
+def slug(env: str) -> str:
+    """An env id as part of a file name (``MinAtar/Breakout-v1`` -> ``MinAtar-Breakout-v1``)."""
+    return env.replace("/", "-")
+
+
+def pair_id(variant: Variant, env: str) -> str:
+    return f"{variant.label}_{slug(env)}"
+
+
+def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
+    """Read and check ``<folder>/<name>.yml`` (``StudyError`` names the file and the key)."""
+    path = folder / f"{name}.yml"
+    where = str(path.relative_to(REPO)) if path.is_relative_to(REPO) else str(path)
+    if not path.is_file():
+        raise StudyError(f"no tuning {name!r} (known: {', '.join(tuning_names(folder)) or 'none'})")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise StudyError(f"{where}: not valid YAML: {error}") from None
+    _require(isinstance(data, dict), where, "a tuning file is a mapping")
+    _require(not (unknown := set(data) - KEYS), where, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(KEYS)}")
+    for key in ("title", "variants", "envs", "trials", "budget", "evaluations", "eval_episodes"):
+        _require(key in data, where, f"{key!r} is required")
+    _require(isinstance(data["variants"], dict) and data["variants"], where, "'variants' maps labels to variants")
+    _require(_distinct(data["envs"], str), where, "'envs' is a list of distinct env ids")
+    variants = tuple(_variant(str(label), spec, where, data["envs"]) for label, spec in data["variants"].items())
+    for key in ("trials", "budget", "evaluations", "eval_episodes", "workers", "heartbeat"):
+        value = data.get(key, 1)
+        _require(_is_int(value) and value > 0, where, f"{key!r} is a positive integer, got {value!r}")
+    for key, allowed in (("sampler", SAMPLERS), ("pruner", PRUNERS)):
+        _require(data.get(key, allowed[0]) in allowed, where, f"{key!r} is one of {list(allowed)}, got {data.get(key)!r}")
+    return Tuning(
+        name=name,
+        title=str(data["title"]),
+        variants=variants,
+        envs=tuple(data["envs"]),
+        **{key: data[key] for key in ("trials", "budget", "evaluations", "eval_episodes")},
+        **{key: data[key] for key in ("sampler", "pruner", "workers", "heartbeat") if key in data},
+    )
+
+
+def tuning_names(folder: Path = TUNINGS) -> list[str]:
+    return sorted(path.stem for path in folder.glob("*.yml"))
+
+
+# ---------------------------------------------------------------------------------------------------------- running
+def storage_path(logs: Path, tuning: Tuning, variant: Variant, env: str) -> Path:
+    return logs / tuning.name / f"{pair_id(variant, env)}.log"
+
+
+def study_name(tuning: Tuning, variant: Variant, env: str) -> str:
+    return f"{tuning.name}-{pair_id(variant, env)}"
+
+
+def worker_command(tuning: Tuning, variant: Variant, env: str, logs: Path, worker: int, seed: int) -> list[str]:
+    """One ``python -m sb3_pgx train -optimize`` worker of the (variant, env) study."""
+    storage = storage_path(logs, tuning, variant, env)
+    command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", variant.algo, "--env", env, "-optimize"]
+    command += ["--storage", str(storage), "--study-name", study_name(tuning, variant, env)]
+    command += ["--n-trials", str(tuning.trials), "--max-total-trials", str(tuning.trials), "--n-jobs", "1"]
+    command += ["--sampler", tuning.sampler, "--pruner", tuning.pruner, "-n", str(tuning.budget)]
+    command += ["--n-evaluations", str(tuning.evaluations), "--eval-episodes", str(tuning.eval_episodes)]
+    command += ["--heartbeat-interval", str(tuning.heartbeat), "--seed", str(seed), "--num-threads", "1"]
+    command += ["--no-optim-plots", "-f", str(storage.with_suffix("") / f"worker{worker}")]
+    if variant.hyperparams:
+        command += ["--conf-file", str(REPO / variant.hyperparams)]
+    if variant.overrides_for(env):
+        command += ["--hyperparams", *(f"{key}:{value}" for key, value in variant.overrides_for(env).items())]
+    return command
+
+
+def open_study(storage: Path, name: str) -> Any:
+    """The Optuna study in journal file ``storage`` (``None`` if there is none yet)."""
+    import optuna
+
+    if not storage.is_file():
+        return None
+    journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+    try:
+        return optuna.load_study(study_name=name, storage=journal)
+    except KeyError:
+        return None
+
+
+def counted_trials(study: Any) -> int:
+    return 0 if study is None else sum(trial.state.name in COUNTED for trial in study.trials)
+
+
+def progress(tuning: Tuning, variant: Variant, env: str, logs: Path) -> str:
+    study = open_study(storage_path(logs, tuning, variant, env), study_name(tuning, variant, env))
+    trials = [] if study is None else study.trials
+    states = {state: sum(t.state.name == state for t in trials) for state in ("COMPLETE", "PRUNED", "FAIL", "RUNNING")}
+    values = [t.value for t in trials if t.state.name == "COMPLETE" and t.value is not None]
+    best = f", best {max(values):.4g}" if values else ""
+    counts = ", ".join(f"{n} {state.lower()}" for state, n in states.items() if n)
+    return f"{variant.label} {env}: {counted_trials(study)}/{tuning.trials} trials ({counts or 'none yet'}){best}"
+
+
+def run_tuning(
+    tuning: Tuning, logs: Path = LOGS, workers: int | None = None, labels: list[str] | None = None, dry_run: bool = False
+) -> int:
+    """Run or resume each (variant, env) study of the tuning with ``workers`` processes; 0 if all reached their
+    trial count."""
+    workers = workers or tuning.workers
+    if workers > grid.usable_cpus():
+        raise StudyError(f"--workers {workers}: more than the {grid.usable_cpus()} CPUs (CPU times would measure the load)")
+    status = 0
+    for variant, env in tuning.pairs():
+        if labels and variant.label not in labels:
+            continue
+        storage = storage_path(logs, tuning, variant, env)
+        done = counted_trials(open_study(storage, study_name(tuning, variant, env)))
+        if done >= tuning.trials:
+            print(f"{variant.label} {env}: {done}/{tuning.trials} trials, done")
+            continue
+        commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, workers + 1)]
+        if dry_run:
+            print("\n".join(" ".join(command) for command in commands))
+            continue
+        status = max(status, run_workers(tuning, variant, env, logs, commands))
+    return status
+
+
+def run_workers(tuning: Tuning, variant: Variant, env: str, logs: Path, commands: list[list[str]]) -> int:
+    storage = storage_path(logs, tuning, variant, env)
+    storage.parent.mkdir(parents=True, exist_ok=True)
+    note_invocation(storage.with_suffix(".json"))
+    environment = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    processes = []
+    for i, command in enumerate(commands, start=1):
+        log = open(storage.with_suffix("").with_name(f"{storage.stem}_worker{i}.txt"), "a")  # noqa: SIM115
+        processes.append(subprocess.Popen(command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, env=environment))
+        log.close()
+    print(f"[{time.strftime('%H:%M:%S')}] {variant.label} {env}: {len(commands)} workers, logs beside {storage}")
+    try:
+        while any(process.poll() is None for process in processes):
+            for _ in range(int(STATUS_EVERY)):
+                if all(process.poll() is not None for process in processes):
+                    break
+                time.sleep(1.0)
+            print(f"[{time.strftime('%H:%M:%S')}] {progress(tuning, variant, env, logs)}", flush=True)
+    except KeyboardInterrupt:
+        for process in processes:
+            process.terminate()
+        raise
+    failed = [i for i, process in enumerate(processes, start=1) if process.returncode != 0]
+    if failed:
+        print(f"{variant.label} {env}: worker(s) {failed} exited with an error; see their logs", file=sys.stderr)
+    return 1 if failed or counted_trials(open_study(storage, study_name(tuning, variant, env))) < tuning.trials else 0
+
+
+def note_invocation(path: Path) -> None:
+    """Keep when, from which commit and with which software a study was (re)started, beside its journal."""
+    notes = grid.read_json(path) or {"invocations": []}
+    software = grid.software_versions()
+    notes["invocations"].append(
+        {"date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": software.pop("commit"), "software": software}
+    )
+    grid.write_json(path, notes)
+
+
+# ---------------------------------------------------------------------------------------------------------- records
+def build_record(tuning: Tuning, variant: Variant, env: str, logs: Path) -> dict[str, Any] | None:
+    """The record of one (variant, env) study: its settings, provenance and every trial (``None``: no study yet)."""
+    storage = storage_path(logs, tuning, variant, env)
+    study = open_study(storage, study_name(tuning, variant, env))
+    if study is None:
+        return None
+    invocations = (grid.read_json(storage.with_suffix(".json")) or {}).get("invocations", [])
+    trials = []
+    for trial in study.trials:
+        seconds = trial.duration.total_seconds() if trial.duration is not None else None
+        trials.append(
+            {
+                "number": trial.number,
+                "state": trial.state.name,
+                "value": trial.value,
+                "params": trial.params,
+                "intermediate": sorted(trial.intermediate_values.items()),
+                "seconds": seconds,
+            }
+        )
+    return records.compact(
+        {
+            "schema": SCHEMA,
+            "tuning": tuning.name,
+            "variant": variant.label,
+            "algo": variant.algo,
+            "env": env,
+            "hyperparams_file": variant.hyperparams,
+            "overrides": variant.overrides_for(env),
+            "budget": tuning.budget,
+            "evaluations": tuning.evaluations,
+            "eval_episodes": tuning.eval_episodes,
+            "sampler": tuning.sampler,
+            "pruner": tuning.pruner,
+            "invocations": invocations,
+            "trials": trials,
+        }
+    )
+
+
+def collect(tuning: Tuning, logs: Path = LOGS, records_dir: Path = RECORDS) -> list[Path]:
+    written = []
+    for variant, env in tuning.pairs():
+        record = build_record(tuning, variant, env, logs)
+        if record is not None:
+            path = records_dir / tuning.name / f"{pair_id(variant, env)}.json"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            records.write_record(path, record)
+            written.append(path)
+    return written
+
+
+def load_records(tuning: Tuning, records_dir: Path = RECORDS) -> list[dict[str, Any]]:
+    loaded = []
+    for variant, env in tuning.pairs():
+        path = records_dir / tuning.name / f"{pair_id(variant, env)}.json"
+        if path.is_file():
+            record = json.loads(path.read_text())
+            if record.get("schema") != SCHEMA:
+                raise ValueError(f"{path}: schema {record.get('schema')!r}, this code reads {SCHEMA!r}")
+            loaded.append(record)
+    return loaded
+
+
+# ---------------------------------------------------------------------------------------------------------- report
+def best_trial(record: dict[str, Any]) -> dict[str, Any] | None:
+    complete = [t for t in record["trials"] if t["state"] == "COMPLETE" and t["value"] is not None]
+    return max(complete, key=lambda t: (t["value"], -t["number"])) if complete else None
+
+
+def zoo_value(value: Any) -> str:
+    """A keyword's value as a hyperparameter file writes it (classes of ``torch.nn`` as ``nn.Name``)."""
+    if isinstance(value, dict):
+        return "dict(" + ", ".join(f"{key}={zoo_value(item)}" for key, item in value.items()) + ")"
+    if isinstance(value, list):
+        return "[" + ", ".join(zoo_value(item) for item in value) + "]"
+    if isinstance(value, type):
+        return f"nn.{value.__name__}" if value.__module__.startswith("torch.nn") else value.__name__
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return repr(value)
+
+
+def entry_lines(record: dict[str, Any], trial: dict[str, Any]) -> list[str]:
+    """The best trial's keywords as a hyperparameter-file entry (rl-zoo3's converter of the algorithm)."""
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER
+
+    from sb3_pgx.zoo import register_algorithms
+
+    register_algorithms()
+    keywords = HYPERPARAMS_CONVERTER[record["algo"]](dict(trial["params"]))
+    lines = [
+        f"{record['env']}:  # trial {trial['number']}; over the entry of {record['hyperparams_file'] or 'the bundled file'}"
+    ]
+    for key in sorted(keywords):
+        value = keywords[key]
+        text = f'"{zoo_value(value)}"' if isinstance(value, dict) else zoo_value(value)
+        lines.append(f"  {key}: {text}" + ("  # updates the entry's" if key == "policy_kwargs" else ""))
+    return lines
+
+
+def best_so_far(record: dict[str, Any]) -> list[float]:
+    best, curve = -math.inf, []
+    for trial in sorted(record["trials"], key=lambda t: t["number"]):
+        if trial["state"] == "COMPLETE" and trial["value"] is not None:
+            best = max(best, trial["value"])
+        curve.append(best)
+    return curve
+
+
+def plot(tuning: Tuning, env: str, env_records: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(6, 3.5))
+    for record in env_records:
+        curve = best_so_far(record)
+        axes.step(
+            range(1, len(curve) + 1), [c if c > -math.inf else math.nan for c in curve], where="post", label=record["variant"]
+        )
+    axes.set(xlabel="trial", ylabel="best value so far", title=f"{tuning.name}: {env}")
+    axes.legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=80, metadata={"Software": None})
+    plt.close(figure)
+
+
+def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> list[str]:
+    lines = [f"# {tuning.title}", ""]
+    lines.append(
+        f"Tuning `{tuning.name}` (`benchmarks/tunings/{tuning.name}.yml`), built from its records by "
+        f"`python -m benchmarks report {tuning.name}`. Every variant: {tuning.trials} trials of {tuning.budget:,} steps "
+        f"(completed or pruned), {tuning.evaluations} evaluations of {tuning.eval_episodes} episodes per trial (the value "
+        f"is the last one's mean return), rl-zoo3's `{tuning.sampler}` sampler and `{tuning.pruner}` pruner, "
+        f"{tuning.workers} workers on one journal file. The searched spaces are the samplers' of `sb3_pgx.samplers` "
+        "(rl-zoo3's for its own algorithms)."
+    )
+    for env in tuning.envs:
+        env_records = [r for r in tuning_records if r["env"] == env]
+        lines += ["", f"## {env}", ""]
+        if not env_records:
+            lines.append("No trials recorded yet.")
+            continue
+        lines += ["| variant | trials | complete | pruned | failed | best value | median of complete | trial hours |"]
+        lines += ["|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for record in env_records:
+            trials = record["trials"]
+            count = {state: sum(t["state"] == state for t in trials) for state in ("COMPLETE", "PRUNED", "FAIL")}
+            values = sorted(t["value"] for t in trials if t["state"] == "COMPLETE" and t["value"] is not None)
+            best = f"{values[-1]:.4g}" if values else "—"
+            median = f"{(values[(len(values) - 1) // 2] + values[len(values) // 2]) / 2:.4g}" if values else "—"
+            hours = sum(t["seconds"] or 0.0 for t in trials) / 3600
+            short = "" if count["COMPLETE"] + count["PRUNED"] >= tuning.trials else " (unfinished)"
+            lines.append(
+                f"| {record['variant']} | {len(trials)}{short} | {count['COMPLETE']} | {count['PRUNED']} | {count['FAIL']} "
+                f"| {best} | {median} | {hours:.2f} |"
+            )
+        path = out / f"tuning_{tuning.name}_{slug(env)}.png"
+        plot(tuning, env, env_records, path)
+        lines += ["", f"![best value so far]({path.name})", ""]
+        for record in env_records:
+            trial = best_trial(record)
+            if trial is not None:
+                lines += [f"Best trial of `{record['variant']}` ({record['algo']}, value {trial['value']:.4g}):", ""]
+                lines += ["```yaml", *entry_lines(record, trial), "```", ""]
+    lines += ["## Provenance", ""]
+    for record in tuning_records:
+        commits = sorted({i["commit"] for i in record["invocations"]})
+        lines.append(f"- `{record['variant']}` on {record['env']}: commit {', '.join(commits) or 'unknown'}")
+    return [re.sub(r"\s+$", "", line) for line in lines]
+
+
+def report_tuning(tuning: Tuning, out: Path, records_dir: Path = RECORDS) -> Path:
+    """Write ``<out>/tuning_<name>.md`` and its plots from the tuning's records; the report's path."""
+    tuning_records = load_records(tuning, records_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"tuning_{tuning.name}.md"
+    path.write_text("\n".join(render(tuning, tuning_records, out)) + "\n")
+    return path
+
+
+def check_tuning(tuning: Tuning, results: Path, records_dir: Path = RECORDS) -> str:
+    """'' if the committed report of the tuning equals its rebuild from the committed records, else why not."""
+    import tempfile
+
+    if not load_records(tuning, records_dir):
+        return f"cannot rebuild: no records committed in benchmarks/records/tunings/{tuning.name}"
+    with tempfile.TemporaryDirectory(prefix=f"tuning_{tuning.name}_") as tmp:
+        rebuilt = report_tuning(tuning, Path(tmp), records_dir)
+        committed = results / rebuilt.name
+        if not committed.is_file():
+            return f"no committed report {rebuilt.name}"
+        missing = sorted(p.name for p in Path(tmp).glob("*.png") if not (results / p.name).is_file())
+        if missing:
+            return f"plot {missing[0]} of the rebuild is not committed"
+        if committed.read_text() != rebuilt.read_text():
+            return f"{rebuilt.name} differs from its rebuild"
+    return ""
