@@ -5,8 +5,8 @@
     python -m benchmarks run ppg_lunarlander --dry-run
     python -m benchmarks report ppg_lunarlander    # benchmarks/results/ppg_lunarlander.md and its plots
     python -m benchmarks report --all --check      # exit 0 only if every study's report equals its rebuild
-    python -m benchmarks tune minatar_breakout     # a tuning of benchmarks/tunings/: run or resume its Optuna studies
-    python -m benchmarks report minatar_breakout   # its records and benchmarks/results/tuning_minatar_breakout.md
+    python -m benchmarks tune minatar              # a tuning of benchmarks/tunings/: run or resume its Optuna studies
+    python -m benchmarks report minatar            # its records, then benchmarks/results/tuning_minatar.md
 
 Run it from the repository's root. ``run`` trains into ``benchmarks/logs/<study>/`` (not committed: models, monitor
 files, logs); ``report`` first writes the run record of every finished run there into ``benchmarks/records/<study>/``
@@ -112,6 +112,9 @@ def report_tuning(name: str, out: Path = RESULTS) -> int:
     tuning = tune.load_tuning(name)
     for path in tune.collect(tuning):
         print(f"recorded {path.relative_to(BENCHMARKS.parent)}")
+    if not tune.load_records(tuning):
+        print(f"tuning {name}: no trials recorded yet (python -m benchmarks tune {name})", file=sys.stderr)
+        return 1
     print(f"wrote {tune.report_tuning(tuning, out).relative_to(BENCHMARKS.parent)}")
     return 0
 
@@ -284,7 +287,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "tune":
             tuning = tune.load_tuning(args.tuning)
             return tune.run_tuning(tuning, workers=args.workers, labels=args.variants, dry_run=args.dry_run)
-        if args.study in tune.tuning_names() and args.study not in study_names():
+        if args.study in tune.tuning_names():  # (tuning and study names differ: load_tuning checks)
             return check_tunings(set()) if args.check else report_tuning(args.study)
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:

@@ -44,7 +44,7 @@ from typing import Any
 import grid
 import records
 import yaml
-from study import REPO, StudyError, Variant, _distinct, _is_int, _require, _variant
+from study import REPO, StudyError, Variant, _distinct, _is_int, _require, _variant, study_names
 
 BENCHMARKS = Path(__file__).resolve().parent
 TUNINGS = BENCHMARKS / "tunings"
@@ -108,6 +108,7 @@ def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
         raise StudyError(f"{where}: not valid YAML: {error}") from None
+    _require(name not in study_names(), where, f"a study is named {name!r} too: `report {name}` would be ambiguous")
     _require(isinstance(data, dict), where, "a tuning file is a mapping")
     _require(not (unknown := set(data) - KEYS), where, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(KEYS)}")
     for key in ("title", "variants", "envs", "trials", "budget", "evaluations", "eval_episodes"):

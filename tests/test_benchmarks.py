@@ -688,6 +688,20 @@ def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
         timeout=TIMEOUT,
     )
     assert unknown.returncode == 2 and unknown.stderr.startswith("python -m benchmarks: error: no study 'nope'")
+    tunings = sorted(path.stem for path in (BENCHMARKS / "tunings").glob("*.yml"))
+    assert tunings and all(name in listed.stdout.split("tunings")[-1] for name in tunings)
+    dry = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "tune", "minatar", "--dry-run", "--workers", "1"],
+        cwd=BENCHMARKS.parent,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert dry.returncode == 0, dry.stderr
+    commands = dry.stdout.splitlines()
+    trials = yaml.safe_load((BENCHMARKS / "tunings" / "minatar.yml").read_text())["trials"]
+    assert len(commands) == 2 and all(" -optimize --storage " in c for c in commands), commands  # one per variant
+    assert all(f"--max-total-trials {trials} " in c for c in commands)
 
 
 def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_path: Path, monkeypatch) -> None:
