@@ -159,6 +159,14 @@ def threshold_for(env: str, overrides: dict[str, float]) -> tuple[float | None, 
     return (float(value), "Gymnasium reward_threshold") if value is not None else (None, "none")
 
 
+def reference_threshold(reference: AlgoSummary | None) -> tuple[float | None, str]:
+    """(threshold, where it comes from): the reference's final return, mean over its seeds, so that "steps to
+    threshold" reads as the steps each variant needs to reach the reference's final return."""
+    if reference is None or not reference.runs:
+        return None, "none: the reference has no complete run"
+    return float(np.mean(reference.finals())), f"the final return of `{reference.algo}`, mean over its seeds"
+
+
 def load_runs(
     records_dir: Path, name: str, planned: list[RunSpec] | None = None
 ) -> tuple[list[RunResult], list[dict[str, Any]]]:
@@ -540,6 +548,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--name", required=True, help="grid name (as given to run.py)")
     parser.add_argument("--reference", default="ppo", help="algo the ratios are computed against")
     parser.add_argument("--threshold", nargs="+", action="extend", default=[], metavar="ENV=VALUE")
+    parser.add_argument(
+        "--threshold-from-reference",
+        action="store_true",
+        help="each env's threshold is the reference's final return (mean over its seeds): steps to reach it",
+    )
     parser.add_argument("--records", type=Path, default=records.RECORDS, help="run records (default benchmarks/records)")
     parser.add_argument(
         "--logs", type=Path, help="first record the finished runs of <LOGS>/<name>/ (a grid run.py wrote) into --records"
@@ -562,6 +575,8 @@ def main(argv: list[str] | None = None) -> int:
     table = summarize(runs, args.reference)
     overrides = parse_env_values(args.threshold)
     thresholds = {env: threshold_for(env, overrides) for env in table}
+    if args.threshold_from_reference:
+        thresholds = {env: reference_threshold(summaries.get(args.reference)) for env, summaries in table.items()}
     args.out.mkdir(parents=True, exist_ok=True)
     plots = {}
     for env, summaries in table.items():

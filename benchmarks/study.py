@@ -13,7 +13,7 @@ A study file names what is compared and how::
     budget: 1000000               # or per env: {Hopper-v5: 500000, LunarLander-v3: 1000000}
     evaluation: {freq: 25000, episodes: 10}
     reference: ppo                # the variant the ratios are computed against (default: the first)
-    thresholds: {LunarLander-v3: 200}
+    thresholds: {LunarLander-v3: 200}   # or `reference`: each env's mean final return of the reference variant
     report: comparison            # benchmarks/report.py (the default)
     references:                   # numbers from elsewhere that a report shows beside ours, each with its source
       paper: {source: "Authors, Title (year), Table 1", ...}
@@ -93,7 +93,7 @@ class Study:
     eval_freq: int
     eval_episodes: int
     reference: str | None
-    thresholds: dict[str, float]
+    thresholds: dict[str, float] | str  # env -> return, or "reference" (the reference variant's mean final return)
     reports: tuple[str | dict[str, Any], ...]  # "comparison" or {script, args}; empty when reported in another study
     reported_in: str | None = None  # the study whose report shows this study's runs
     references: dict[str, Any] = field(default_factory=dict)
@@ -164,7 +164,9 @@ class Study:
         for report in self.reports:
             if report == "comparison":
                 args = ["--name", self.name, "--reference", self.reference or self.variants[0].label]
-                if self.thresholds:
+                if self.thresholds == "reference":
+                    args += ["--threshold-from-reference"]
+                elif isinstance(self.thresholds, dict) and self.thresholds:
                     args += ["--threshold", *(f"{env}={value:g}" for env, value in self.thresholds.items())]
                 if self.headline:
                     args += ["--headline", *self.headline]
@@ -364,10 +366,14 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
     labels = [v.label for v in variants]
     _require(reference is None or reference in labels, where, f"'reference' {reference!r} is not a variant ({labels})")
     thresholds = data.get("thresholds") or {}
-    good_thresholds = isinstance(thresholds, dict) and all(
-        env in envs and _is_number(value) for env, value in thresholds.items()
+    good_thresholds = thresholds == "reference" or (
+        isinstance(thresholds, dict) and all(env in envs and _is_number(value) for env, value in thresholds.items())
     )
-    _require(good_thresholds, where, "'thresholds' maps some of the study's envs to numbers")
+    _require(
+        good_thresholds,
+        where,
+        "'thresholds' maps some of the study's envs to numbers, or is 'reference' (the reference's final return)",
+    )
     random_scores = data.get("random_scores") or {}
     good_random = isinstance(random_scores, dict) and all(
         env in envs and _is_number(value) for env, value in random_scores.items()
@@ -399,7 +405,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         eval_freq=int(evaluation["freq"]),
         eval_episodes=int(evaluation["episodes"]),
         reference=reference,
-        thresholds={str(env): float(value) for env, value in thresholds.items()},
+        thresholds=thresholds if isinstance(thresholds, str) else {str(env): float(v) for env, v in thresholds.items()},
         reports=reports,
         reported_in=reported_in,
         references=_references(data.get("references"), where),

@@ -135,6 +135,75 @@ PathFollowingPID-v0:
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0)"
 
+# MuJoCo: rl-zoo3's tuned PPO entries for the -v4 tasks (its hyperparams/ppo.yml; the zoo has none for -v5) for
+# the rollouts, the optimiser and the network, so that PPG and PPO see the same data; separate policy and value
+# networks (arch dual) trained for PPO's epochs each, and the PPG paper's auxiliary phase (every 32 policy
+# iterations, 6 epochs, beta_clone 1). Not yet tuned for PPG.
+Hopper-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.999
+  learning_rate: !!float 9.80828e-05
+  ent_coef: 0.00229519
+  clip_range: 0.2
+  n_epochs: 5
+  n_value_epochs: 5
+  gae_lambda: 0.99
+  max_grad_norm: 0.7
+  n_policy_iterations: 32
+  n_aux_epochs: 6
+  beta_clone: 1.0
+  aux_batch_size: 512
+  arch: 'dual'
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+
+Walker2d-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 32
+  n_steps: 512
+  gamma: 0.99
+  learning_rate: !!float 5.05041e-05
+  ent_coef: 0.000585045
+  clip_range: 0.1
+  n_epochs: 20
+  n_value_epochs: 20
+  gae_lambda: 0.95
+  max_grad_norm: 1.0
+  n_policy_iterations: 32
+  n_aux_epochs: 6
+  beta_clone: 1.0
+  aux_batch_size: 512
+  arch: 'dual'
+
+HalfCheetah-v5:
+  normalize: true
+  n_envs: 1
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e6
+  batch_size: 64
+  n_steps: 512
+  gamma: 0.98
+  learning_rate: !!float 2.0633e-05
+  ent_coef: 0.000401762
+  clip_range: 0.1
+  n_epochs: 20
+  n_value_epochs: 20
+  gae_lambda: 0.92
+  max_grad_norm: 0.8
+  n_policy_iterations: 32
+  n_aux_epochs: 6
+  beta_clone: 1.0
+  aux_batch_size: 512
+  arch: 'dual'
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+
 # MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): the same rollouts, optimiser settings and network
 # as the bundled PPO entries (rl-zoo3's Atari PPO settings, MinAtar's baseline network), separate policy and value
 # networks (arch dual), and the PPG paper's phase settings (N_pi 32, E_pi 1, E_V 1, E_aux 6, beta_clone 1). Not yet

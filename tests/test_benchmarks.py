@@ -843,6 +843,33 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     assert "| a | — | — (needs the same number of complete runs on every env) |" in (tmp_path / "g.md").read_text()
 
 
+def test_steps_to_the_references_final_return(tmp_path: Path) -> None:
+    """With ``thresholds: reference`` a study's report counts the steps each variant needs to reach the reference's
+    final return (mean over its seeds)."""
+    logs, records_dir = tmp_path / "logs", tmp_path / "records"
+    for seed in range(3):
+        write_finished_run(logs / "g", "ref", "E1", seed, (0.0, 1.0, 1.5 + seed / 2), {"n_timesteps": 150_000})
+        write_finished_run(logs / "g", "a", "E1", seed, (0.0, 2.5, 3.0), {"n_timesteps": 150_000})
+    collect_records(logs, records_dir)
+    report, study = benchmark_module("report"), benchmark_module("study")
+    args = ["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]
+    assert report.main([*args, "--threshold-from-reference"]) == 0
+    markdown = (tmp_path / "g.md").read_text()
+    assert "Threshold: 2 (the final return of `ref`, mean over its seeds)." in markdown
+    # a reaches 2 at 100k steps (every seed), ref at 150k (its seeds 1 and 2; seed 0 ends at 1.5)
+    row = next(line for line in markdown.splitlines() if line.startswith("| a |")).split(" | ")
+    assert row[4] == "100k (3/3)" and row[8] == "0.67x", row
+
+    (tmp_path / "studies").mkdir()
+    spec = {"title": "t", "variants": {"a": {"algo": "ppo"}, "ref": {"algo": "ppo"}}, "envs": ["E1"], "seeds": [0]}
+    spec |= {"evaluation": {"freq": 50_000, "episodes": 1}, "reference": "ref", "thresholds": "reference"}
+    (tmp_path / "studies" / "t.yml").write_text(yaml.safe_dump(spec))
+    assert "--threshold-from-reference" in study.load_study("t", tmp_path / "studies").report_args()[0][1]
+    (tmp_path / "studies" / "t.yml").write_text(yaml.safe_dump({**spec, "thresholds": "best"}))
+    with pytest.raises(study.StudyError, match="or is 'reference'"):
+        study.load_study("t", tmp_path / "studies")
+
+
 @pytest.mark.slow
 def test_runner_runs_cells_as_ray_tasks(tmp_path: Path) -> None:
     """--backend ray on a local single-node Ray instance with 2 CPUs: each run is a Ray task, its small files come

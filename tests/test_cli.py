@@ -29,6 +29,19 @@ def test_bundled_hyperparams_cover_every_registered_algorithm():
     assert {"CartPole-v1", "LunarLander-v3", "LunarLanderContinuous-v3", "Acrobot-v1", "Pendulum-v1"} <= set(ppg)
 
 
+@pytest.mark.parametrize("env_id", ["Hopper-v5", "Walker2d-v5", "HalfCheetah-v5"])
+def test_ppg_mujoco_entries_see_the_data_of_the_zoos_ppo_entries(env_id):
+    """PPG's MuJoCo entries take the rollouts, optimiser and network of rl-zoo3's tuned PPO entries (the benchmarks'
+    PPO settings), so a comparison of the two differs in the algorithm only; PPO's joint value loss becomes PPG's
+    value epochs."""
+    ppo = yaml.safe_load((hyperparams_dir().parent / "benchmarks" / "conf" / "ppo.yml").read_text())[env_id]
+    ppg = yaml.safe_load((hyperparams_dir() / "ppg.yml").read_text())[env_id]
+    shared = set(ppo) - {"vf_coef", "policy_kwargs"}  # (PPG's separate value network has its own loss)
+    assert {key: ppg[key] for key in shared} == {key: ppo[key] for key in shared}
+    assert ppg["n_value_epochs"] == ppo["n_epochs"]
+    assert ppg.get("policy_kwargs", "").replace(" ", "") == ppo.get("policy_kwargs", "").replace(" ", "")
+
+
 def _bundled_entries() -> list[tuple[str, str, dict]]:
     return [
         (path.stem, env_id, entry)

@@ -1,0 +1,16 @@
+# What PPG's gain on MinAtar Breakout-v1 comes from, around its bundled entry: the network layout (separate policy
+# and value networks, one network with an auxiliary value head, that network with the value head on detached
+# features) and the auxiliary phase itself (n_aux_epochs 0: PPG's code without it, close to PPO with separate
+# networks).
+title: PPG ablation on MinAtar Breakout-v1 (network layout, auxiliary phase)
+variants:
+  ppg: {algo: ppg}
+  ppg_shared: {algo: ppg, overrides: {arch: "'shared'"}}
+  ppg_detach: {algo: ppg, overrides: {arch: "'detach'"}}
+  ppg_no_aux: {algo: ppg, overrides: {n_aux_epochs: 0}}
+envs: [MinAtar/Breakout-v1]
+seeds: [0, 1, 2]
+budget: 3000000
+evaluation: {freq: 100000, episodes: 10}
+reference: ppg
+random_scores: {MinAtar/Breakout-v1: 0.4}  # benchmarks/random_scores.py, 100 episodes
