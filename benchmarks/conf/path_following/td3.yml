@@ -2,7 +2,7 @@
 # on the path-following envs: the path-following DDPG entry's settings (hyperparams/ddpg.yml) with TD3's twin
 # critics, delayed policy updates and target smoothing at SB3's defaults, and Gaussian action noise.
 # The study sets the env keywords (action mode, observation, reward, disturbances) per variant.
-PathFollowingPID-v0:
+PathFollowingPID-v0: &path_following
   n_timesteps: !!float 3e4
   policy: 'MlpPolicy'
   gamma: 0.98
@@ -16,3 +16,7 @@ PathFollowingPID-v0:
   noise_type: 'normal'
   noise_std: 0.1
   policy_kwargs: "dict(net_arch=[256, 256])"
+
+# (u, omega) residuals over a controller (the study sets action_mode and base_controller), on either robot
+PathFollowing-v0: *path_following
+PathFollowingMujoco-v0: *path_following
