@@ -64,7 +64,7 @@ KEYS = {
     "workers",
     "heartbeat",
 }
-SAMPLERS = ("tpe", "random", "skopt")  # rl-zoo3's --sampler choices
+SAMPLERS = ("tpe", "random", "auto")  # rl-zoo3's --sampler choices
 PRUNERS = ("median", "halving", "none")  # rl-zoo3's --pruner choices
 COUNTED = ("COMPLETE", "PRUNED")  # the trial states rl-zoo3's --max-total-trials counts (with RUNNING)
 STATUS_EVERY = 300.0  # seconds between progress lines
@@ -196,6 +196,8 @@ def run_tuning(
     workers = workers or tuning.workers
     if workers > grid.usable_cpus():
         raise StudyError(f"--workers {workers}: more than the {grid.usable_cpus()} CPUs (CPU times would measure the load)")
+    unknown = sorted(set(labels or ()) - {v.label for v in tuning.variants})
+    _require(not unknown, f"tuning {tuning.name!r}", f"no variants {unknown} (known: {[v.label for v in tuning.variants]})")
     status = 0
     for variant, env in tuning.pairs():
         if labels and variant.label not in labels:
@@ -205,7 +207,10 @@ def run_tuning(
         if done >= tuning.trials:
             print(f"{variant.label} {env}: {done}/{tuning.trials} trials, done")
             continue
-        commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, workers + 1)]
+        # no more workers than trials left (each starts a trial once it has counted too few); new seeds on a resume,
+        # so that the samplers do not replay their first draws
+        count = min(workers, tuning.trials - done)
+        commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, count + 1)]
         if dry_run:
             print("\n".join(" ".join(command) for command in commands))
             continue
@@ -216,15 +221,14 @@ def run_tuning(
 def run_workers(tuning: Tuning, variant: Variant, env: str, logs: Path, commands: list[list[str]]) -> int:
     storage = storage_path(logs, tuning, variant, env)
     storage.parent.mkdir(parents=True, exist_ok=True)
-    note_invocation(storage.with_suffix(".json"))
+    note_invocation(storage.with_suffix(".json"), commands)
     environment = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    processes = []
-    for i, command in enumerate(commands, start=1):
-        log = open(storage.with_suffix("").with_name(f"{storage.stem}_worker{i}.txt"), "a")  # noqa: SIM115
-        processes.append(subprocess.Popen(command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, env=environment))
-        log.close()
-    print(f"[{time.strftime('%H:%M:%S')}] {variant.label} {env}: {len(commands)} workers, logs beside {storage}")
+    processes: list[subprocess.Popen] = []
     try:
+        for i, command in enumerate(commands, start=1):
+            with open(storage.with_suffix("").with_name(f"{storage.stem}_worker{i}.txt"), "a") as log:
+                processes.append(subprocess.Popen(command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, env=environment))
+        print(f"[{time.strftime('%H:%M:%S')}] {variant.label} {env}: {len(commands)} workers, logs beside {storage}")
         while any(process.poll() is None for process in processes):
             for _ in range(int(STATUS_EVERY)):
                 if all(process.poll() is not None for process in processes):
@@ -232,8 +236,9 @@ def run_workers(tuning: Tuning, variant: Variant, env: str, logs: Path, commands
                 time.sleep(1.0)
             print(f"[{time.strftime('%H:%M:%S')}] {progress(tuning, variant, env, logs)}", flush=True)
     except KeyboardInterrupt:
-        for process in processes:
-            process.terminate()
+        # Ctrl-C reached the workers too: Optuna fails their running trials and writes the journal; give them the
+        # time to, then stop what is left (a resume fails stale trials by their heartbeat)
+        stop(processes)
         raise
     failed = [i for i, process in enumerate(processes, start=1) if process.returncode != 0]
     if failed:
@@ -241,12 +246,30 @@ def run_workers(tuning: Tuning, variant: Variant, env: str, logs: Path, commands
     return 1 if failed or counted_trials(open_study(storage, study_name(tuning, variant, env))) < tuning.trials else 0
 
 
-def note_invocation(path: Path) -> None:
-    """Keep when, from which commit and with which software a study was (re)started, beside its journal."""
+def stop(processes: list[subprocess.Popen], grace: float = 30.0) -> None:
+    """Wait up to ``grace`` seconds for interrupted workers to end, then terminate and at last kill the others."""
+    deadline = time.monotonic() + grace
+    for process in processes:
+        try:
+            process.wait(timeout=max(deadline - time.monotonic(), 0.1))
+        except subprocess.TimeoutExpired:
+            process.terminate()
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+
+
+def note_invocation(path: Path, commands: list[list[str]]) -> None:
+    """Keep when, from which commit, with which software and with which worker commands (from the repository's root,
+    no interpreter path) a study was (re)started, beside its journal."""
     notes = grid.read_json(path) or {"invocations": []}
     software = grid.software_versions()
+    commit = software.pop("commit")
+    workers = [grid.portable_args(command) for command in commands]
     notes["invocations"].append(
-        {"date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": software.pop("commit"), "software": software}
+        {"date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": commit, "software": software, "workers": workers}
     )
     grid.write_json(path, notes)
 
@@ -317,45 +340,62 @@ def load_records(tuning: Tuning, records_dir: Path = RECORDS) -> list[dict[str, 
 
 
 # ---------------------------------------------------------------------------------------------------------- report
-def best_trial(record: dict[str, Any]) -> dict[str, Any] | None:
-    complete = [t for t in record["trials"] if t["state"] == "COMPLETE" and t["value"] is not None]
+def budget_trials(record: dict[str, Any], trials: int) -> list[dict[str, Any]]:
+    """The trials within the budget: the first ``trials`` completed or pruned ones by number (two workers that end
+    together may both have started one more; failed trials are not counted, as rl-zoo3 does not)."""
+    counted = sorted((t for t in record["trials"] if t["state"] in COUNTED), key=lambda t: t["number"])
+    return counted[:trials]
+
+
+def best_trial(record: dict[str, Any], trials: int) -> dict[str, Any] | None:
+    """The best completed trial within the budget (the earliest of equal values)."""
+    complete = [t for t in budget_trials(record, trials) if t["state"] == "COMPLETE" and t["value"] is not None]
     return max(complete, key=lambda t: (t["value"], -t["number"])) if complete else None
 
 
 def zoo_value(value: Any) -> str:
-    """A keyword's value as a hyperparameter file writes it (classes of ``torch.nn`` as ``nn.Name``)."""
+    """A keyword's value as rl-zoo3 reads it back from a hyperparameter file: YAML scalars (``null``, ``true``, full
+    float precision, ``!!float`` where YAML would read an exponent as a string), and inside a ``policy_kwargs``
+    string Python (``dict(...)``, classes of ``torch.nn`` as ``nn.Name``)."""
     if isinstance(value, dict):
-        return "dict(" + ", ".join(f"{key}={zoo_value(item)}" for key, item in value.items()) + ")"
+        return '"' + _python(value) + '"'
+    if value is None or isinstance(value, bool):
+        return yaml.safe_dump(value).removesuffix("\n...\n").strip()
+    if isinstance(value, float):
+        text = repr(value)
+        return f"!!float {text}" if "e" in text and "." not in text.split("e")[0] else text
+    return _python(value)
+
+
+def _python(value: Any) -> str:
+    if isinstance(value, dict):
+        return "dict(" + ", ".join(f"{key}={_python(item)}" for key, item in value.items()) + ")"
     if isinstance(value, list):
-        return "[" + ", ".join(zoo_value(item) for item in value) + "]"
+        return "[" + ", ".join(_python(item) for item in value) + "]"
     if isinstance(value, type):
         return f"nn.{value.__name__}" if value.__module__.startswith("torch.nn") else value.__name__
-    if isinstance(value, float):
-        return f"{value:.4g}"
     return repr(value)
 
 
 def entry_lines(record: dict[str, Any], trial: dict[str, Any]) -> list[str]:
-    """The best trial's keywords as a hyperparameter-file entry (rl-zoo3's converter of the algorithm)."""
+    """The best trial's keywords as a hyperparameter-file entry (the algorithm's converter in rl-zoo3's registry)."""
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER
 
     from sb3_pgx.zoo import register_algorithms
 
     register_algorithms()
     keywords = HYPERPARAMS_CONVERTER[record["algo"]](dict(trial["params"]))
-    lines = [
-        f"{record['env']}:  # trial {trial['number']}; over the entry of {record['hyperparams_file'] or 'the bundled file'}"
-    ]
+    base = record["hyperparams_file"] or "the bundled file"
+    lines = [f"{record['env']}:  # trial {trial['number']}, over the entry of {base}"]
     for key in sorted(keywords):
-        value = keywords[key]
-        text = f'"{zoo_value(value)}"' if isinstance(value, dict) else zoo_value(value)
-        lines.append(f"  {key}: {text}" + ("  # updates the entry's" if key == "policy_kwargs" else ""))
+        note = "  # updates the entry's" if key == "policy_kwargs" else ""
+        lines.append(f"  {key}: {zoo_value(keywords[key])}{note}")
     return lines
 
 
-def best_so_far(record: dict[str, Any]) -> list[float]:
+def best_so_far(record: dict[str, Any], trials: int) -> list[float]:
     best, curve = -math.inf, []
-    for trial in sorted(record["trials"], key=lambda t: t["number"]):
+    for trial in budget_trials(record, trials):
         if trial["state"] == "COMPLETE" and trial["value"] is not None:
             best = max(best, trial["value"])
         curve.append(best)
@@ -370,15 +410,21 @@ def plot(tuning: Tuning, env: str, env_records: list[dict[str, Any]], path: Path
 
     figure, axes = plt.subplots(figsize=(6, 3.5))
     for record in env_records:
-        curve = best_so_far(record)
+        curve = best_so_far(record, tuning.trials)
         axes.step(
             range(1, len(curve) + 1), [c if c > -math.inf else math.nan for c in curve], where="post", label=record["variant"]
         )
-    axes.set(xlabel="trial", ylabel="best value so far", title=f"{tuning.name}: {env}")
+    axes.set(xlabel="trial (completed or pruned)", ylabel="best value so far", title=f"{tuning.name}: {env}")
     axes.legend()
     figure.tight_layout()
     figure.savefig(path, dpi=80, metadata={"Software": None})
     plt.close(figure)
+
+
+def workers_of(record: dict[str, Any]) -> str:
+    """How many workers filled the study: per start, as recorded."""
+    counts = [len(i["workers"]) for i in record["invocations"] if "workers" in i]
+    return " + ".join(map(str, counts)) if counts else "—"
 
 
 def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> list[str]:
@@ -386,10 +432,14 @@ def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> l
     lines.append(
         f"Tuning `{tuning.name}` (`benchmarks/tunings/{tuning.name}.yml`), built from its records by "
         f"`python -m benchmarks report {tuning.name}`. Every variant: {tuning.trials} trials of {tuning.budget:,} steps "
-        f"(completed or pruned), {tuning.evaluations} evaluations of {tuning.eval_episodes} episodes per trial (the value "
-        f"is the last one's mean return), rl-zoo3's `{tuning.sampler}` sampler and `{tuning.pruner}` pruner, "
-        f"{tuning.workers} workers on one journal file. The searched spaces are the samplers' of `sb3_pgx.samplers` "
-        "(rl-zoo3's for its own algorithms)."
+        f"(completed or pruned; extra trials that workers ending together started are listed, not counted), "
+        f"{tuning.evaluations} evaluations of {tuning.eval_episodes} episodes per trial (the value is the last one's "
+        f"mean return), rl-zoo3's `{tuning.sampler}` sampler and `{tuning.pruner}` pruner, the workers of each start on "
+        "one journal file. The searched spaces are the samplers' of `sb3_pgx.samplers` (rl-zoo3's for its own "
+        "algorithms)."
+    )
+    header = (
+        "| variant | trials | complete | pruned | failed | extra | best value | median of complete | trial hours | workers |"
     )
     for env in tuning.envs:
         env_records = [r for r in tuning_records if r["env"] == env]
@@ -397,25 +447,26 @@ def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> l
         if not env_records:
             lines.append("No trials recorded yet.")
             continue
-        lines += ["| variant | trials | complete | pruned | failed | best value | median of complete | trial hours |"]
-        lines += ["|---|---:|---:|---:|---:|---:|---:|---:|"]
+        lines += [header, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for record in env_records:
-            trials = record["trials"]
-            count = {state: sum(t["state"] == state for t in trials) for state in ("COMPLETE", "PRUNED", "FAIL")}
-            values = sorted(t["value"] for t in trials if t["state"] == "COMPLETE" and t["value"] is not None)
+            counted = budget_trials(record, tuning.trials)
+            count = {state: sum(t["state"] == state for t in counted) for state in COUNTED}
+            failed = sum(t["state"] == "FAIL" for t in record["trials"])
+            extra = sum(t["state"] in COUNTED for t in record["trials"]) - len(counted)
+            values = sorted(t["value"] for t in counted if t["state"] == "COMPLETE" and t["value"] is not None)
             best = f"{values[-1]:.4g}" if values else "—"
             median = f"{(values[(len(values) - 1) // 2] + values[len(values) // 2]) / 2:.4g}" if values else "—"
-            hours = sum(t["seconds"] or 0.0 for t in trials) / 3600
-            short = "" if count["COMPLETE"] + count["PRUNED"] >= tuning.trials else " (unfinished)"
+            hours = sum(t["seconds"] or 0.0 for t in record["trials"]) / 3600
+            short = "" if len(counted) >= tuning.trials else " (unfinished)"
             lines.append(
-                f"| {record['variant']} | {len(trials)}{short} | {count['COMPLETE']} | {count['PRUNED']} | {count['FAIL']} "
-                f"| {best} | {median} | {hours:.2f} |"
+                f"| {record['variant']} | {len(counted)}{short} | {count['COMPLETE']} | {count['PRUNED']} | {failed} "
+                f"| {extra} | {best} | {median} | {hours:.2f} | {workers_of(record)} |"
             )
         path = out / f"tuning_{tuning.name}_{slug(env)}.png"
         plot(tuning, env, env_records, path)
         lines += ["", f"![best value so far]({path.name})", ""]
         for record in env_records:
-            trial = best_trial(record)
+            trial = best_trial(record, tuning.trials)
             if trial is not None:
                 lines += [f"Best trial of `{record['variant']}` ({record['algo']}, value {trial['value']:.4g}):", ""]
                 lines += ["```yaml", *entry_lines(record, trial), "```", ""]

@@ -294,8 +294,9 @@ def patch_zoo_trial_loading_and_eval_env_kwargs() -> None:
         if trial_id is not None and self.storage and self.study_name:
             print(f"Loading trial {trial_id} from Optuna study...")
             trial = self.load_trial(self.storage, self.study_name, trial_id)
+            # the entry with -params applied is the base the trial trained on, its policy_kwargs included
             hyperparams.update(refine_policy_kwargs(zoo_policy_kwargs(hyperparams.get("policy_kwargs")), trial))
-            hyperparams.update(self.custom_hyperparams or {})
+            hyperparams.update({k: v for k, v in (self.custom_hyperparams or {}).items() if k != "policy_kwargs"})
             saved = OrderedDict((key, hyperparams[key]) for key in sorted(hyperparams))
         return hyperparams, saved
 
@@ -308,6 +309,10 @@ def patch_zoo_trial_loading_and_eval_env_kwargs() -> None:
     ExperimentManager.read_hyperparameters = read_with_trial  # type: ignore[method-assign]
     ExperimentManager._preprocess_hyperparams = preprocess_with_eval_env_kwargs  # type: ignore[method-assign]
     ExperimentManager._sb3_pgx_patched = True  # type: ignore[attr-defined]
+
+
+#: the name of ``patch_zoo_trial_loading_and_eval_env_kwargs`` in sb3-pgx 0.2 (deprecated)
+patch_zoo_trial_zero_and_eval_env_kwargs = patch_zoo_trial_loading_and_eval_env_kwargs
 
 
 def create_shared_study(argv: Sequence[str], attempts: int = 6) -> None:
@@ -575,7 +580,8 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
 
         def hyperparameters_optimization(self) -> None:
             # a trial's sampled policy_kwargs refine the entry's (which keeps e.g. its features extractor) instead of
-            # replacing them, as when the trial is trained again with --trial-id
+            # replacing them, as when the trial is trained again with --trial-id. (The registry is swapped for the
+            # whole optimisation: --n-jobs threads share this manager, so they share the swap.)
             from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 
             from sb3_pgx.samplers import refine_policy_kwargs

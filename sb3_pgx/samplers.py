@@ -67,7 +67,9 @@ def _convert_rollout(params: Params, keys: tuple[str, ...]) -> Params:
     """rl-zoo3's on-policy conversion of the shared part, then a batch size no larger than a rollout."""
     shared = ("n_steps_pow", "batch_size_pow", "one_minus_gamma", "one_minus_gae_lambda", "learning_rate", "net_arch")
     kwargs = convert_onpolicy_params({k: params[k] for k in (*shared, "activation_fn")})
-    kwargs["batch_size"] = min(kwargs["batch_size"], kwargs["n_steps"])  # n_steps * n_envs >= n_steps
+    # a minibatch no larger than the rollout, n_steps * n_envs: what SB3's PPO makes of a larger one (it warns and
+    # takes the whole rollout), which our classes refuse; trials stored before n_envs was recorded assume one env
+    kwargs["batch_size"] = min(kwargs["batch_size"], kwargs["n_steps"] * params.get("n_envs", 1))
     kwargs.update({k: params[k] for k in keys})
     return kwargs
 
@@ -91,7 +93,8 @@ def suggest_ppg(trial: optuna.Trial, n_actions: int = 0) -> None:
 
 def convert_ppg(params: Params) -> Params:
     kwargs = _convert_rollout(params, (*PPO_KEYS, "n_value_epochs", "n_policy_iterations", "n_aux_epochs", "beta_clone"))
-    kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], kwargs["n_steps"] * kwargs["n_policy_iterations"])
+    aux_buffer = kwargs["n_steps"] * params.get("n_envs", 1) * kwargs["n_policy_iterations"]
+    kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], aux_buffer)
     if "arch" in params:  # (trials stored by sb3-pgx 0.2 and earlier did not tune it: the entry's arch stays)
         kwargs["arch"] = params["arch"]
     return kwargs
@@ -198,6 +201,9 @@ def zoo_sampler(algo: str) -> Callable[..., Params]:
     suggest, convert = SAMPLERS[algo]
 
     def sample(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Params:
+        # the number of envs as a one-value parameter: the converter (which sees the trial's parameters only, also
+        # with --trial-id) bounds the minibatch by the rollout with it
+        trial.suggest_categorical("n_envs", [n_envs])
         suggest(trial, n_actions)
         return convert(trial.params)
 

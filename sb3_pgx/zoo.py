@@ -59,7 +59,7 @@ def zoo_policy_kwargs(value: str | dict[str, Any] | None) -> dict[str, Any] | No
         return value
     import rl_zoo3.exp_manager
 
-    return eval(value, vars(rl_zoo3.exp_manager))  # the zoo's own evaluation of the same trusted YAML string
+    return eval(value, dict(vars(rl_zoo3.exp_manager)))  # the zoo's own evaluation of the same trusted YAML string
 
 
 def hyperparams_dir() -> Path:

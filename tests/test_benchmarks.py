@@ -690,18 +690,6 @@ def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
     assert unknown.returncode == 2 and unknown.stderr.startswith("python -m benchmarks: error: no study 'nope'")
     tunings = sorted(path.stem for path in (BENCHMARKS / "tunings").glob("*.yml"))
     assert tunings and all(name in listed.stdout.split("tunings")[-1] for name in tunings)
-    dry = subprocess.run(
-        [sys.executable, "-m", "benchmarks", "tune", "minatar", "--dry-run", "--workers", "1"],
-        cwd=BENCHMARKS.parent,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT,
-    )
-    assert dry.returncode == 0, dry.stderr
-    commands = dry.stdout.splitlines()
-    trials = yaml.safe_load((BENCHMARKS / "tunings" / "minatar.yml").read_text())["trials"]
-    assert len(commands) == 2 and all(" -optimize --storage " in c for c in commands), commands  # one per variant
-    assert all(f"--max-total-trials {trials} " in c for c in commands)
 
 
 def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_path: Path, monkeypatch) -> None:
@@ -943,17 +931,19 @@ def test_a_tunings_workers_fill_every_variants_study_to_the_same_count_and_resum
     assert len(json.loads(started)["invocations"]) == 1
 
 
-def test_a_tunings_records_rebuild_its_report(tmp_path: Path) -> None:
-    """The records hold every trial without machine paths; the report, built from them alone, counts the trials and
-    gives the best trial's keywords through the algorithm's converter; the check finds a report that its records do
-    not rebuild; a bad tuning file names its key."""
+def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
+    """The records hold every trial without machine paths; the report, built from them alone, counts the trials
+    within the budget and gives the best one's keywords through the algorithm's converter as rl-zoo3 reads them back;
+    the check finds a report that its records do not rebuild; a resume starts only the workers the trials left need;
+    a bad tuning file or variant names its key."""
     import optuna
 
     tune, study = benchmark_module("tune"), benchmark_module("study")
     write_tuning(tmp_path / "tunings", "t", TUNING)
     tuning = tune.load_tuning("t", tmp_path / "tunings")
     logs, records_dir, out = tmp_path / "logs", tmp_path / "records", tmp_path / "results"
-    for (variant, env), values in zip(tuning.pairs(), ([20.0, 80.0, None], [50.0])):
+    states = {"fail": optuna.trial.TrialState.FAIL, None: optuna.trial.TrialState.PRUNED}
+    for (variant, env), values in zip(tuning.pairs(), ([20.0, "fail", None, 80.0], [50.0])):
         storage = tune.storage_path(logs, tuning, variant, env)
         storage.parent.mkdir(parents=True, exist_ok=True)
         journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
@@ -961,25 +951,41 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path) -> None:
         for value in values:
             trial = trials.ask()
             SAMPLERS[variant.algo][0](trial, 0)
-            trials.tell(trial, value, state=optuna.trial.TrialState.PRUNED if value is None else None)
-        tune.note_invocation(storage.with_suffix(".json"))
+            if isinstance(value, float):
+                trials.tell(trial, value)
+            else:
+                trials.tell(trial, state=states[value])
+        conf = BENCHMARKS.parent / "hyperparams" / "vpg.yml"
+        tune.note_invocation(storage.with_suffix(".json"), [[sys.executable, "-m", "sb3_pgx", "--conf-file", str(conf)]])
+
+    # resuming: vpg has its 2 counted trials (the failed one does not count), npg 1 of 2: one worker, a new seed
+    assert tune.run_tuning(tuning, logs, workers=2, dry_run=True) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0] == "vpg CartPole-v1: 3/2 trials, done"
+    assert len(printed) == 2 and "--algo npg" in printed[1] and "--seed 1001 " in printed[1]
+    assert " -optimize " in printed[1] and "--max-total-trials 2 " in printed[1] and "--hyperparams n_envs:1" in printed[1]
+    with pytest.raises(study.StudyError, match=r"no variants \['nope'\]"):
+        tune.run_tuning(tuning, logs, labels=["nope"], dry_run=True)
 
     written = tune.collect(tuning, logs, records_dir)
     assert [path.name for path in written] == ["vpg_CartPole-v1.json", "npg_CartPole-v1.json"]
-    assert str(tmp_path) not in written[0].read_text()  # no machine paths
-    record = json.loads(written[0].read_text())
-    assert [t["state"] for t in record["trials"]] == ["COMPLETE", "COMPLETE", "PRUNED"]
+    text = written[0].read_text()
+    assert str(tmp_path) not in text and str(BENCHMARKS.parent) not in text and sys.executable not in text
+    record = json.loads(text)
+    assert [t["state"] for t in record["trials"]] == ["COMPLETE", "FAIL", "PRUNED", "COMPLETE"]
     assert record["overrides"] == {"n_envs": "1"} and record["invocations"][0]["commit"]
-    best = tune.best_trial(record)
-    assert best["number"] == 1 and best["value"] == 80.0
+    assert record["invocations"][0]["workers"] == [["python", "-m", "sb3_pgx", "--conf-file", "hyperparams/vpg.yml"]]
+    best = tune.best_trial(record, tuning.trials)
+    assert best["number"] == 0  # trial 3 (80) is beyond the budget of 2 counted trials
 
     report = tune.report_tuning(tuning, out, records_dir).read_text()
-    assert "| vpg | 3 | 2 | 1 | 0 | 80 | 50 |" in report  # trials, complete, pruned, failed, best, median
-    assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 50 | 50 |" in report
+    # trials, complete, pruned, failed, extra, best, median, hours, workers
+    assert "| vpg | 2 | 1 | 1 | 1 | 1 | 20 | 20 |" in report and report.count("| 1 |\n") == 2
+    assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 0 | 50 | 50 |" in report
     keywords = SAMPLERS["vpg"][1](best["params"])
-    entry = report.split("Best trial of `vpg` (vpg, value 80):")[1].split("```")[1]
-    assert f"  n_steps: {keywords['n_steps']}\n" in entry
-    assert f"  vf_learning_rate: {keywords['vf_learning_rate']:.4g}" in entry
+    entry = yaml.safe_load(report.split("Best trial of `vpg` (vpg, value 20):")[1].split("```")[1].removeprefix("yaml"))
+    assert entry["CartPole-v1"]["n_steps"] == keywords["n_steps"]
+    assert entry["CartPole-v1"]["vf_learning_rate"] == pytest.approx(keywords["vf_learning_rate"], rel=1e-7)
     assert (out / "tuning_t_CartPole-v1.png").is_file()
 
     assert tune.check_tuning(tuning, out, records_dir) == ""
@@ -987,8 +993,22 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path) -> None:
     assert tune.check_tuning(tuning, out, records_dir) == "tuning_t.md differs from its rebuild"
     assert tune.check_tuning(tuning, out, tmp_path / "none").startswith("cannot rebuild: no records")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "sampler": "grid"})
-    with pytest.raises(study.StudyError, match=r"'sampler' is one of \['tpe', 'random', 'skopt'\], got 'grid'"):
+    with pytest.raises(study.StudyError, match=r"'sampler' is one of \['tpe', 'random', 'auto'\], got 'grid'"):
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
     with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):
         tune.load_tuning("bad", tmp_path / "tunings")
+
+
+def test_tuned_values_read_back_as_rl_zoo3_reads_a_hyperparameter_file() -> None:
+    from torch import nn
+
+    tune = benchmark_module("tune")
+    values = {"noise_type": None, "normalize": True, "learning_rate": 1e-05, "gamma": 0.9998766, "n_steps": 64}
+    values |= {"clip_range": None, "ent_coef": 2.5e-06, "arch": "dual"}
+    entry = yaml.safe_load("\n".join(f"{key}: {tune.zoo_value(value)}" for key, value in values.items()))
+    assert entry == values
+    policy_kwargs = {"net_arch": {"pi": [64], "vf": [64]}, "activation_fn": nn.ReLU, "ortho_init": False}
+    text = yaml.safe_load(f"p: {tune.zoo_value(policy_kwargs)}")["p"]
+    assert text == "dict(net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.ReLU, ortho_init=False)"
+    assert eval(text, {"nn": nn}) == policy_kwargs

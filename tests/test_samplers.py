@@ -125,6 +125,28 @@ def test_variants_of_ppo_search_ppos_own_space(algo):
         assert variant.distributions[name] == distribution, name
 
 
+@pytest.mark.parametrize("algo", ["ppg", "ppo_kl", "ppo_kfold"])
+def test_the_same_draws_give_ppos_minibatch(algo):
+    """A minibatch larger than the rollout is the whole rollout for SB3's PPO (it warns); ours refuse one, so the
+    samplers bound it by the rollout, n_steps * n_envs, and the same draws give PPO's minibatch — on reload too."""
+    from rl_zoo3.hyperparams_opt import sample_ppo_params
+
+    draws = {"n_steps_pow": 5, "batch_size_pow": 10, "n_epochs": 5, "clip_range": 0.2, "net_arch": "small"}
+    draws |= {"one_minus_gamma": 0.01, "one_minus_gae_lambda": 0.05, "learning_rate": 3e-4, "ent_coef": 0.01}
+    draws |= {"max_grad_norm": 0.5, "activation_fn": "tanh", "n_envs": 8, "n_value_epochs": 1, "n_policy_iterations": 2}
+    draws |= {"n_aux_epochs": 2, "beta_clone": 1.0, "aux_batch_size_pow": 11, "arch": "dual", "kl_target": 0.01}
+    draws |= {"surrogate": "penalty_and_clip", "n_folds": 2, "fold_aggregation": "gradient", "n_baseline_epochs": 5}
+    ppo = sample_ppo_params(optuna.trial.FixedTrial(draws), 0, 8, {})
+    variant = zoo_sampler(algo)(optuna.trial.FixedTrial(draws), 0, 8, {})
+    rollout = 2**5 * 8
+    assert (ppo["n_steps"], ppo["batch_size"]) == (32, 1024) and variant["batch_size"] == rollout  # PPO's effective one
+    assert SAMPLERS[algo][1](draws) == variant
+    if algo == "ppg":
+        assert variant["aux_batch_size"] == 2 * rollout  # the auxiliary buffer: 2 policy iterations of rollouts
+    old = {key: value for key, value in draws.items() if key != "n_envs"}  # a trial stored before n_envs was
+    assert SAMPLERS[algo][1](old)["batch_size"] == 32
+
+
 def test_ppg_tunes_its_network_layout():
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=2))
     drawn = set()

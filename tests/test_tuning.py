@@ -164,3 +164,8 @@ def test_trials_keep_the_entrys_policy_kwargs(tmp_path):
     saved = retrain(url, 0, tmp_path, "--conf-file", str(conf))
     assert saved["policy_kwargs"]["ortho_init"] is False
     assert saved["policy_kwargs"]["net_arch"] == expected["net_arch"]
+    # the same with the entry's policy_kwargs given on the command line (-params) instead of in the file
+    (tmp_path / "params").mkdir()
+    saved = retrain(url, 0, tmp_path / "params", "-params", "n_envs:1", "policy_kwargs:dict(ortho_init=False)")
+    assert saved["policy_kwargs"]["ortho_init"] is False
+    assert saved["policy_kwargs"]["net_arch"] == expected["net_arch"]

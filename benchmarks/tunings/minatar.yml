@@ -1,8 +1,8 @@
 # PPO and PPG (Cobbe et al., "Phasic Policy Gradient", ICML 2021) tuned for MinAtar (Young and Tian, "MinAtar: An
 # Atari-Inspired Testbed for Thorough and Reproducible Reinforcement Learning Experiments", 2019) at equal trial
 # budgets, over their bundled entries (MinAtar's baseline network, which the sampled net_arch and activation refine).
-# PPG's search space is rl-zoo3's PPO space plus its phase keys and its network layout (arch); tuned on Breakout,
-# the benchmark uses the result on every game.
+# PPG's search space is rl-zoo3's PPO space plus its phase keys and its network layout (arch). Tuned on Breakout
+# only, so that the entries it gives can be used on every game.
 title: PPO and PPG on MinAtar Breakout-v1 at equal trial budgets
 variants:
   ppo: {algo: ppo}
