@@ -36,9 +36,10 @@ import time
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, NamedTuple
 
 import grid
+import numpy as np
 from grid import RunSpec, children_cpu_seconds, usable_cpus
 from ray_backend import RayRun
 
@@ -69,6 +70,11 @@ class ActiveRun:
     load_samples: list[float] = field(default_factory=list)  # 1-minute load averages sampled while it ran
     trained_timesteps: int | None = None  # of a Ray task (its model stays on the node); else read from the model
     cpu_count: int | None = None  # of the node a Ray task ran on; else this machine's
+    training_wall: float | None = None  # seconds from start until the training subprocess was reaped
+    after: subprocess.Popen | None = None  # the --after-run script on the trained run, while it runs
+    after_started: float = 0.0
+    after_problem: str = ""  # what went wrong in the after-run step ('' when it succeeded)
+    after_args: argparse.Namespace | None = None  # the runner's arguments (the after-run script) while it runs
 
 
 def now_iso() -> str:
@@ -167,8 +173,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         "--after-run",
         default="",
         metavar="'SCRIPT ARGS'",
-        help="a script of benchmarks/ (and its arguments) to run after each finished run, with the run folder last;"
-        " a failure marks the run failed",
+        help="a script of benchmarks/ (and its arguments) to run after each finished run, with the run folder last,"
+        " while the other runs go on (its run's slot stays taken); a failure marks the run failed",
     )
     parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     args = parser.parse_args(own)
@@ -325,9 +331,12 @@ def reap(active: ActiveRun) -> bool:
     Children are reaped one at a time, so the growth of RUSAGE_CHILDREN across this ``poll`` is this run's CPU time:
     unlike wall-clock time it does not depend on what else shared the cores.
     """
+    if active.after is not None:
+        return after_run_finished(active)
     before = children_cpu_seconds()
     if active.process.poll() is None:
         return False
+    active.training_wall = time.monotonic() - active.started
     if isinstance(active.process, RayRun):  # measured on the node that ran it
         result = active.process.result
         active.cpu_seconds = result.get("cpu_seconds")
@@ -338,24 +347,40 @@ def reap(active: ActiveRun) -> bool:
     return True
 
 
-def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extra: list[str], interrupted: bool) -> dict:
-    """Write ``done.json`` (complete run) or ``failed.json`` and return the record."""
-    wall = time.monotonic() - active.started
-    active.log.close()
+class TrainingOutcome(NamedTuple):
+    """What a training subprocess left behind, and why it is not a complete run ('' when it is)."""
+
+    exp_dir: Path | None
+    config: dict[str, Any]
+    n_timesteps: int | None
+    trained: int | None
+    timesteps: np.ndarray
+    returns: np.ndarray
+    problem: str
+
+
+def training_outcome(active: ActiveRun, exit_code: int, args: argparse.Namespace) -> TrainingOutcome:
     exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
     config = grid.read_zoo_yaml(exp_dir, "config.yml")
-    zoo_args = grid.read_zoo_yaml(exp_dir, "args.yml")
     requested = args.budget.get(active.spec.env, args.n_timesteps)
     n_timesteps = requested if requested is not None else _as_int(config.get("n_timesteps"))
-    n_envs = _as_int(config.get("n_envs", 1))
     trained = active.trained_timesteps if isinstance(active.process, RayRun) else grid.trained_timesteps(exp_dir)
     timesteps, returns = grid.load_evaluations(exp_dir)
     problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
+    return TrainingOutcome(exp_dir, config, n_timesteps, trained, timesteps, returns, problem)
+
+
+def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extra: list[str], interrupted: bool) -> dict:
+    """Write ``done.json`` (complete run) or ``failed.json`` and return the record; the after-run step, if any, has
+    run (``active.after_problem``)."""
+    wall = active.training_wall if active.training_wall is not None else time.monotonic() - active.started
+    active.log.close()
+    exp_dir, config, n_timesteps, trained, timesteps, returns, problem = training_outcome(active, exit_code, args)
+    zoo_args = grid.read_zoo_yaml(exp_dir, "args.yml")
+    n_envs = _as_int(config.get("n_envs", 1))
     problem = "interrupted" if interrupted else problem
-    after_run_failed = False
-    if not problem and args.after_run:
-        problem = run_after(active.folder, args)
-        after_run_failed = bool(problem)
+    after_run_failed = not problem and bool(active.after_problem)
+    problem = problem or active.after_problem
     record = {
         **run_record(active.spec, active.command, active.started_at, args, extra),
         "status": "failed" if problem else "done",
@@ -384,25 +409,58 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     return record
 
 
-def run_after(folder: Path, args: argparse.Namespace) -> str:
-    """Run the ``--after-run`` script on a trained run's folder (its ``run.json`` and rl-zoo3's experiment folder are
-    there; ``done.json`` is not yet), output in ``after_run.log``; '' or the problem. It runs in the scheduler's
-    loop, so other runs are not reaped or started meanwhile: keep it short (a time limit of ``AFTER_RUN_TIMEOUT``)."""
+def start_after_process(folder: Path, args: argparse.Namespace) -> subprocess.Popen:
+    """Start the ``--after-run`` script on a trained run's folder (its ``run.json`` and rl-zoo3's experiment folder
+    are there; ``done.json`` is not yet), output in ``after_run.log``."""
     script, *script_args = args.after_run.split()
     command = [sys.executable, str(Path(__file__).resolve().parent / script), *script_args, str(folder)]
     with open(folder / AFTER_RUN_LOG, "w") as log_file:
-        try:
-            exit_code = subprocess.run(
-                command,
-                stdout=log_file,
-                stderr=subprocess.STDOUT,
-                env=child_environment(args.threads),
-                check=False,
-                timeout=AFTER_RUN_TIMEOUT,
-            ).returncode
-        except subprocess.TimeoutExpired:
-            return f"{AFTER_RUN_PROBLEM} {script} ran out of its {AFTER_RUN_TIMEOUT:.0f} s (see {AFTER_RUN_LOG})"
+        return subprocess.Popen(
+            command,
+            stdout=log_file,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            env=child_environment(args.threads),
+            start_new_session=True,  # as the training subprocess: Ctrl-C goes to the runner only
+        )
+
+
+def after_run_problem(args: argparse.Namespace, exit_code: int | None) -> str:
+    """'' for a successful after-run step, else the problem (``exit_code`` None: it ran out of time)."""
+    script = args.after_run.split()[0]
+    if exit_code is None:
+        return f"{AFTER_RUN_PROBLEM} {script} ran out of its {AFTER_RUN_TIMEOUT:.0f} s (see {AFTER_RUN_LOG})"
     return "" if exit_code == 0 else f"{AFTER_RUN_PROBLEM} {script} exited with {exit_code} (see {AFTER_RUN_LOG})"
+
+
+def start_after_run(active: ActiveRun, args: argparse.Namespace) -> None:
+    """Run the after-run step of a trained run beside the other runs; its slot stays taken until the step ends."""
+    active.after = start_after_process(active.folder, args)
+    active.after_started = time.monotonic()
+    active.after_args = args
+
+
+def after_run_finished(active: ActiveRun) -> bool:
+    """Whether the run's after-run step has ended (stopped if it ran out of ``AFTER_RUN_TIMEOUT``); sets its problem."""
+    assert active.after is not None
+    exit_code = active.after.poll()
+    if exit_code is None:
+        if time.monotonic() - active.after_started < AFTER_RUN_TIMEOUT:
+            return False
+        stop_process(active.after)
+    active.after_problem = after_run_problem(active.after_args, exit_code)
+    return True
+
+
+def run_after(folder: Path, args: argparse.Namespace) -> str:
+    """Run the ``--after-run`` script on a trained run's folder and wait for it; '' or the problem."""
+    process = start_after_process(folder, args)
+    try:
+        exit_code: int | None = process.wait(timeout=AFTER_RUN_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        stop_process(process)
+        exit_code = None
+    return after_run_problem(args, exit_code)
 
 
 def retry_after_runs(specs: list[RunSpec], args: argparse.Namespace) -> None:
@@ -541,8 +599,17 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 last_load_sample = time.monotonic()
                 load = os.getloadavg()[0]
                 for active in running:
-                    active.load_samples.append(load)
+                    if active.after is None:  # the load while it trained
+                        active.load_samples.append(load)
             for active in [a for a in running if reap(a)]:
+                if (
+                    args.after_run
+                    and active.after is None
+                    and not training_outcome(active, active.process.returncode, args).problem
+                ):
+                    start_after_run(active, args)  # beside the other runs; the slot stays taken until it ends
+                    log(f"after   {active.spec.label()}: {args.after_run.split()[0]}")
+                    continue
                 running.remove(active)
                 record = finish_run(active, active.process.returncode, args, extra, interrupted=False)
                 n_done += record["status"] == "done"
@@ -554,14 +621,20 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 last_status = time.monotonic()
                 for active in running:
                     elapsed = fmt_duration(time.monotonic() - active.started)
-                    log(f"running {active.spec.label()}: {elapsed}, {latest_eval(active)}")
+                    doing = f"after-run step for {fmt_duration(time.monotonic() - active.after_started)}"
+                    log(f"running {active.spec.label()}: {elapsed}, {doing if active.after else latest_eval(active)}")
             if stopping and not running:
                 break
             time.sleep(0.5)
     except KeyboardInterrupt:
         log(f"interrupted: stopping {len(running)} running run(s); they will restart from scratch next time")
         for active in running:
-            finish_run(active, stop_process(active.process), args, extra, interrupted=True)
+            if active.after is not None:  # trained: the next invocation runs only the after-run step again
+                stop_process(active.after)
+                active.after_problem = f"{AFTER_RUN_PROBLEM} {args.after_run.split()[0]} interrupted"
+                finish_run(active, active.process.returncode, args, extra, interrupted=False)
+            else:
+                finish_run(active, stop_process(active.process), args, extra, interrupted=True)
         return 130
     elapsed = fmt_duration(time.monotonic() - grid_start)
     if stopping:

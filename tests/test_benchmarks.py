@@ -179,6 +179,33 @@ def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> 
     assert run.run_after(tmp_path, argparse.Namespace(after_run="random_scores.py --help", threads=1)) == ""
 
 
+def test_a_grid_runs_the_after_run_step_beside_its_runs_and_retries_only_that_step(tmp_path: Path) -> None:
+    """The after-run step runs as its own process once a run has trained (its slot stays taken, so no more processes
+    than --jobs); when it fails the run is failed with the step's problem, and the next invocation runs only the
+    step again."""
+    grid = benchmark_module("grid")
+    logs = tmp_path / "logs"
+    grid_args = ["--name", "tiny", "--algos", "ppg", "--envs", "CartPole-v1", "--seeds", "0", "1", "--logs", str(logs)]
+    grid_args += ["--n-timesteps", "600", "--eval-freq", "300", "--eval-episodes", "1", "--jobs", "1"]
+    first = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "run.py"), *grid_args, "--after-run", "random_scores.py --episodes"],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert first.returncode == 1, first.stdout + first.stderr
+    assert first.stdout.count("after   ppg CartPole-v1") == 2  # each run's step, after its training
+    for seed in (0, 1):
+        folder = logs / "tiny" / f"ppg_CartPole-v1_s{seed}"
+        failed = grid.read_json(folder / grid.FAILED_FILE)
+        assert failed["problem"] == "after-run script random_scores.py exited with 2 (see after_run.log)"
+        assert failed["trained_timesteps"] >= 600 and failed["cpu_seconds"] > 0
+    second = run_script("run.py", *grid_args, "--after-run", "random_scores.py --help")
+    assert second.stdout.count("done (trained before, not retrained)") == 2
+    assert "0 to run" in second.stdout
+
+
 def test_after_run_steps_need_the_local_backend() -> None:
     args = ["--name", "g", "--algos", "ppg", "--envs", "CartPole-v1", "--backend", "ray", "--dry-run"]
     command = [sys.executable, str(BENCHMARKS / "run.py"), *args, "--after-run", "path_following.py evaluate-run"]
