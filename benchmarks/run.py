@@ -55,6 +55,18 @@ STOPPED = 3  # exit code of a grid stopped by STOP_FILE
 LOAD_SAMPLE_EVERY = 5.0
 
 
+class TrainingOutcome(NamedTuple):
+    """What a training subprocess left behind, and why it is not a complete run ('' when it is)."""
+
+    exp_dir: Path | None
+    config: dict[str, Any]
+    n_timesteps: int | None
+    trained: int | None
+    timesteps: np.ndarray
+    returns: np.ndarray
+    problem: str
+
+
 @dataclass
 class ActiveRun:
     """A training subprocess started by this runner."""
@@ -75,6 +87,7 @@ class ActiveRun:
     after_started: float = 0.0
     after_problem: str = ""  # what went wrong in the after-run step ('' when it succeeded)
     after_args: argparse.Namespace | None = None  # the runner's arguments (the after-run script) while it runs
+    outcome: TrainingOutcome | None = None  # what training left, read once when it was reaped
 
 
 def now_iso() -> str:
@@ -347,18 +360,6 @@ def reap(active: ActiveRun) -> bool:
     return True
 
 
-class TrainingOutcome(NamedTuple):
-    """What a training subprocess left behind, and why it is not a complete run ('' when it is)."""
-
-    exp_dir: Path | None
-    config: dict[str, Any]
-    n_timesteps: int | None
-    trained: int | None
-    timesteps: np.ndarray
-    returns: np.ndarray
-    problem: str
-
-
 def training_outcome(active: ActiveRun, exit_code: int, args: argparse.Namespace) -> TrainingOutcome:
     exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
     config = grid.read_zoo_yaml(exp_dir, "config.yml")
@@ -375,7 +376,9 @@ def finish_run(active: ActiveRun, exit_code: int, args: argparse.Namespace, extr
     run (``active.after_problem``)."""
     wall = active.training_wall if active.training_wall is not None else time.monotonic() - active.started
     active.log.close()
-    exp_dir, config, n_timesteps, trained, timesteps, returns, problem = training_outcome(active, exit_code, args)
+    # (as read when training ended: an after-run script may have changed the run folder since)
+    outcome = active.outcome or training_outcome(active, exit_code, args)
+    exp_dir, config, n_timesteps, trained, timesteps, returns, problem = outcome
     zoo_args = grid.read_zoo_yaml(exp_dir, "args.yml")
     n_envs = _as_int(config.get("n_envs", 1))
     problem = "interrupted" if interrupted else problem
@@ -460,6 +463,9 @@ def run_after(folder: Path, args: argparse.Namespace) -> str:
     except subprocess.TimeoutExpired:
         stop_process(process)
         exit_code = None
+    except BaseException:  # Ctrl-C, SIGTERM: the script is in its own session, so stop it here
+        stop_process(process)
+        raise
     return after_run_problem(args, exit_code)
 
 
@@ -538,7 +544,8 @@ def report_finished(record: dict, active: ActiveRun, queued: list[RunSpec], runn
         final_text = f", final eval {final:.1f}" if final is not None else ""
         log(f"done    {active.spec.label()} in {elapsed}, {record['steps_per_second']:.0f} steps/s{final_text} {counts}")
     else:
-        log(f"FAILED  {active.spec.label()} after {elapsed}: {record['problem']} (see {active.folder / grid.LOG_FILE})")
+        where = AFTER_RUN_LOG if record["problem"].startswith(AFTER_RUN_PROBLEM) else grid.LOG_ARCHIVE
+        log(f"FAILED  {active.spec.label()} after {elapsed}: {record['problem']} (see {active.folder / where})")
     log(f"        remaining {describe_remaining(queued, running)}")
 
 
@@ -564,7 +571,11 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
         folder = grid.run_dir(args.logs, args.name, spec)
         recorded = grid.read_json(args.records / args.name / f"{spec.run_id}.json") if args.records else None
         finished = grid.read_json(folder / grid.DONE_FILE) if grid.run_status(folder) == "done" else recorded
-        if finished is None:
+        failed = grid.read_json(folder / grid.FAILED_FILE) if grid.run_status(folder) == "failed" else None
+        if finished is None and args.after_run and str((failed or {}).get("problem", "")).startswith(AFTER_RUN_PROBLEM):
+            # trained, but its after-run step failed again: keep the trained model rather than train it again
+            log(f"warning: {spec.label()} trained but its after-run step failed; see {folder}, delete it to retrain")
+        elif finished is None:
             pending.append(spec)
         elif changed := settings_changed(finished, spec, args, extra):
             where = folder if grid.run_status(folder) == "done" else args.records / args.name / f"{spec.run_id}.json"
@@ -575,7 +586,11 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
 def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> int:
     """Run every spec not already done, ``args.jobs`` at a time; return the process exit code."""
     if args.after_run:
-        retry_after_runs(specs, args)
+        try:
+            retry_after_runs(specs, args)
+        except KeyboardInterrupt:
+            log("interrupted while running after-run steps again")
+            return 130
     queued = pending_runs(specs, args, extra)
     n_skipped = len(specs) - len(queued)
     log(f"grid {args.name!r}: {len(specs)} runs, {n_skipped} done (skipped), {len(queued)} to run, {args.jobs} at once")
@@ -602,14 +617,16 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                     if active.after is None:  # the load while it trained
                         active.load_samples.append(load)
             for active in [a for a in running if reap(a)]:
-                if (
-                    args.after_run
-                    and active.after is None
-                    and not training_outcome(active, active.process.returncode, args).problem
-                ):
-                    start_after_run(active, args)  # beside the other runs; the slot stays taken until it ends
-                    log(f"after   {active.spec.label()}: {args.after_run.split()[0]}")
-                    continue
+                if active.after is None:
+                    active.outcome = training_outcome(active, active.process.returncode, args)
+                    if args.after_run and not active.outcome.problem:
+                        try:  # beside the other runs; the slot stays taken until it ends
+                            start_after_run(active, args)
+                            log(f"after   {active.spec.label()}: {args.after_run.split()[0]}")
+                            continue
+                        except OSError as error:
+                            script = args.after_run.split()[0]
+                            active.after_problem = f"{AFTER_RUN_PROBLEM} {script} could not start: {error}"
                 running.remove(active)
                 record = finish_run(active, active.process.returncode, args, extra, interrupted=False)
                 n_done += record["status"] == "done"
@@ -627,14 +644,20 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 break
             time.sleep(0.5)
     except KeyboardInterrupt:
-        log(f"interrupted: stopping {len(running)} running run(s); they will restart from scratch next time")
+        log(
+            f"interrupted: stopping {len(running)} running run(s); those still training restart from scratch next time, "
+            "trained ones only run their after-run step again"
+        )
         for active in running:
-            if active.after is not None:  # trained: the next invocation runs only the after-run step again
-                stop_process(active.after)
-                active.after_problem = f"{AFTER_RUN_PROBLEM} {args.after_run.split()[0]} interrupted"
-                finish_run(active, active.process.returncode, args, extra, interrupted=False)
-            else:
+            if active.training_wall is None:  # still training
                 finish_run(active, stop_process(active.process), args, extra, interrupted=True)
+                continue
+            if active.after is not None and active.after.poll() is None:
+                stop_process(active.after)
+            step_wanted = args.after_run and not (active.outcome and active.outcome.problem)
+            if step_wanted and (active.after is None or active.after.returncode != 0) and not active.after_problem:
+                active.after_problem = f"{AFTER_RUN_PROBLEM} {args.after_run.split()[0]} interrupted"
+            finish_run(active, active.process.returncode, args, extra, interrupted=False)
         return 130
     elapsed = fmt_duration(time.monotonic() - grid_start)
     if stopping:

@@ -201,6 +201,20 @@ def test_a_grid_runs_the_after_run_step_beside_its_runs_and_retries_only_that_st
         failed = grid.read_json(folder / grid.FAILED_FILE)
         assert failed["problem"] == "after-run script random_scores.py exited with 2 (see after_run.log)"
         assert failed["trained_timesteps"] >= 600 and failed["cpu_seconds"] > 0
+    # one slot: the second run starts once the first one's step has ended
+    assert first.stdout.index("FAILED  ppg CartPole-v1 s0") < first.stdout.index("start   ppg CartPole-v1 s1")
+    assert "(see " + str(logs / "tiny" / "ppg_CartPole-v1_s0" / "after_run.log") in first.stdout
+    started = grid.read_json(logs / "tiny" / "ppg_CartPole-v1_s0" / grid.FAILED_FILE)["started_at"]
+    # the step fails again: the trained runs are kept, not trained again
+    again = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "run.py"), *grid_args, "--after-run", "random_scores.py --episodes"],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        check=False,
+    )
+    assert "0 to run" in again.stdout and again.stdout.count("its after-run step failed; see") == 2, again.stdout
+    assert grid.read_json(logs / "tiny" / "ppg_CartPole-v1_s0" / grid.FAILED_FILE)["started_at"] == started
     second = run_script("run.py", *grid_args, "--after-run", "random_scores.py --help")
     assert second.stdout.count("done (trained before, not retrained)") == 2
     assert "0 to run" in second.stdout
