@@ -187,13 +187,8 @@ def test_a_grid_runs_the_after_run_step_beside_its_runs_and_retries_only_that_st
     logs = tmp_path / "logs"
     grid_args = ["--name", "tiny", "--algos", "ppg", "--envs", "CartPole-v1", "--seeds", "0", "1", "--logs", str(logs)]
     grid_args += ["--n-timesteps", "600", "--eval-freq", "300", "--eval-episodes", "1", "--jobs", "1"]
-    first = subprocess.run(
-        [sys.executable, str(BENCHMARKS / "run.py"), *grid_args, "--after-run", "random_scores.py --episodes"],
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT,
-        check=False,
-    )
+    failing = [sys.executable, str(BENCHMARKS / "run.py"), *grid_args, "--after-run", "random_scores.py --episodes"]
+    first = subprocess.run(failing, capture_output=True, text=True, timeout=TIMEOUT, check=False)
     assert first.returncode == 1, first.stdout + first.stderr
     assert first.stdout.count("after   ppg CartPole-v1") == 2  # each run's step, after its training
     for seed in (0, 1):
@@ -206,13 +201,7 @@ def test_a_grid_runs_the_after_run_step_beside_its_runs_and_retries_only_that_st
     assert "(see " + str(logs / "tiny" / "ppg_CartPole-v1_s0" / "after_run.log") in first.stdout
     started = grid.read_json(logs / "tiny" / "ppg_CartPole-v1_s0" / grid.FAILED_FILE)["started_at"]
     # the step fails again: the trained runs are kept, not trained again
-    again = subprocess.run(
-        [sys.executable, str(BENCHMARKS / "run.py"), *grid_args, "--after-run", "random_scores.py --episodes"],
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT,
-        check=False,
-    )
+    again = subprocess.run(failing, capture_output=True, text=True, timeout=TIMEOUT, check=False)
     assert "0 to run" in again.stdout and again.stdout.count("its after-run step failed; see") == 2, again.stdout
     assert grid.read_json(logs / "tiny" / "ppg_CartPole-v1_s0" / grid.FAILED_FILE)["started_at"] == started
     second = run_script("run.py", *grid_args, "--after-run", "random_scores.py --help")
