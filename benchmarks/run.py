@@ -86,7 +86,6 @@ class ActiveRun:
     after: subprocess.Popen | None = None  # the --after-run script on the trained run, while it runs
     after_started: float = 0.0
     after_problem: str = ""  # what went wrong in the after-run step ('' when it succeeded)
-    after_args: argparse.Namespace | None = None  # the runner's arguments (the after-run script) while it runs
     outcome: TrainingOutcome | None = None  # what training left, read once when it was reaped
 
 
@@ -338,14 +337,15 @@ def completion_problem(exit_code: int, n_timesteps: int | None, trained: int | N
     return ""
 
 
-def reap(active: ActiveRun) -> bool:
-    """Whether the run's subprocess has exited; if so, record its CPU time.
+def reap(active: ActiveRun, args: argparse.Namespace) -> bool:
+    """Whether the run's subprocess has exited (and then its after-run step, if one runs); if so, record its CPU
+    time.
 
     Children are reaped one at a time, so the growth of RUSAGE_CHILDREN across this ``poll`` is this run's CPU time:
     unlike wall-clock time it does not depend on what else shared the cores.
     """
     if active.after is not None:
-        return after_run_finished(active)
+        return after_run_finished(active, args)
     before = children_cpu_seconds()
     if active.process.poll() is None:
         return False
@@ -440,10 +440,9 @@ def start_after_run(active: ActiveRun, args: argparse.Namespace) -> None:
     """Run the after-run step of a trained run beside the other runs; its slot stays taken until the step ends."""
     active.after = start_after_process(active.folder, args)
     active.after_started = time.monotonic()
-    active.after_args = args
 
 
-def after_run_finished(active: ActiveRun) -> bool:
+def after_run_finished(active: ActiveRun, args: argparse.Namespace) -> bool:
     """Whether the run's after-run step has ended (stopped if it ran out of ``AFTER_RUN_TIMEOUT``); sets its problem."""
     assert active.after is not None
     exit_code = active.after.poll()
@@ -451,7 +450,7 @@ def after_run_finished(active: ActiveRun) -> bool:
         if time.monotonic() - active.after_started < AFTER_RUN_TIMEOUT:
             return False
         stop_process(active.after)
-    active.after_problem = after_run_problem(active.after_args, exit_code)
+    active.after_problem = after_run_problem(args, exit_code)
     return True
 
 
@@ -616,7 +615,7 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 for active in running:
                     if active.after is None:  # the load while it trained
                         active.load_samples.append(load)
-            for active in [a for a in running if reap(a)]:
+            for active in [a for a in running if reap(a, args)]:
                 if active.after is None:
                     active.outcome = training_outcome(active, active.process.returncode, args)
                     if args.after_run and not active.outcome.problem:
