@@ -77,6 +77,10 @@ class Variant:
     env_overrides: dict[str, dict[str, str]] = field(default_factory=dict)
     envs: tuple[str, ...] | None = None  # the study's envs this variant runs on (None: all)
 
+    def runs_on(self, envs: tuple[str, ...]) -> tuple[str, ...]:
+        """The envs of ``envs`` (a study's or a tuning's) this variant runs on, in their order."""
+        return tuple(env for env in envs if env in (self.envs or envs))
+
     def overrides_for(self, env: str) -> dict[str, str]:
         """The ``--hyperparams`` overrides of this variant's runs on ``env``."""
         return {**self.overrides, **self.env_overrides.get(env, {})}
@@ -107,7 +111,7 @@ class Study:
 
     def variant_envs(self, variant: Variant) -> tuple[str, ...]:
         """The envs ``variant`` runs on, in the study's order."""
-        return tuple(env for env in self.envs if env in (variant.envs or self.envs))
+        return variant.runs_on(self.envs)
 
     def variant(self, label: str) -> Variant:
         return next(v for v in self.variants if v.label == label)

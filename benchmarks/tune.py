@@ -86,7 +86,7 @@ class Tuning:
     heartbeat: int = 60
 
     def pairs(self) -> list[tuple[Variant, str]]:
-        return [(variant, env) for variant in self.variants for env in self.envs if env in (variant.envs or self.envs)]
+        return [(variant, env) for variant in self.variants for env in variant.runs_on(self.envs)]
 
 
 def slug(env: str) -> str:
