@@ -20,7 +20,6 @@ implies, so a study runs exactly as its runner command would.
 from __future__ import annotations
 
 import argparse
-import difflib
 import importlib
 import re
 import sys
@@ -30,6 +29,7 @@ from pathlib import Path
 BENCHMARKS = Path(__file__).resolve().parent
 sys.path.insert(0, str(BENCHMARKS))  # the scripts import one another (grid, run, report) as top-level modules
 
+import grid  # noqa: E402
 import records  # noqa: E402
 import tune  # noqa: E402
 from study import Study, StudyError, load_study, study_names  # noqa: E402
@@ -200,20 +200,7 @@ def check_report(name: str, written: set[str] | None = None) -> str:
             return "the report scripts wrote no markdown"
         if written is not None:
             written.update(str(path.relative_to(tmp)) for path in rebuilt)
-        for path in rebuilt:
-            committed = RESULTS / path.relative_to(tmp)
-            if not committed.is_file():
-                return f"no committed report {path.relative_to(tmp)}"
-            lines = path.read_text().splitlines()
-            plots = {p.name for p in Path(tmp).glob("*.png")}
-            missing = sorted(plots - {p.name for p in RESULTS.glob("*.png")})
-            if missing:
-                return f"plot {missing[0]} of the rebuild is not committed"
-            diff = list(difflib.unified_diff(committed.read_text().splitlines(), lines, lineterm="", n=0))[2:]
-            changed = [line for line in diff if not line.startswith("@@")]
-            if changed:
-                name = path.relative_to(tmp)
-                return f"{name} differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}"
+        return grid.rebuild_problem(Path(tmp), RESULTS)
     return ""
 
 

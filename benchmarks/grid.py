@@ -296,3 +296,25 @@ def cpu_model() -> str:
     except OSError:
         names = []
     return names[0] if names else platform.processor() or "unknown"
+
+
+def rebuild_problem(rebuilt: Path, committed: Path) -> str:
+    """'' if every report (``*.md``) rebuilt in folder ``rebuilt`` equals its committed copy in ``committed`` and every
+    rebuilt plot is committed, else the first difference."""
+    import difflib
+
+    plots = {p.name for p in rebuilt.glob("*.png")}
+    for path in sorted(rebuilt.rglob("*.md")):
+        name = path.relative_to(rebuilt)
+        if not (committed / name).is_file():
+            return f"no committed report {name}"
+        missing = sorted(plots - {p.name for p in committed.glob("*.png")})
+        if missing:
+            return f"plot {missing[0]} of the rebuild is not committed"
+        diff = difflib.unified_diff(
+            (committed / name).read_text().splitlines(), path.read_text().splitlines(), lineterm="", n=0
+        )
+        changed = [line for line in list(diff)[2:] if not line.startswith("@@")]
+        if changed:
+            return f"{name} differs from its rebuild in {len(changed)} line(s), first: {changed[0][:100]!r}"
+    return ""

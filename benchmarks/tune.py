@@ -493,13 +493,5 @@ def check_tuning(tuning: Tuning, results: Path, records_dir: Path = RECORDS) -> 
     if not load_records(tuning, records_dir):
         return f"cannot rebuild: no records committed in benchmarks/records/tunings/{tuning.name}"
     with tempfile.TemporaryDirectory(prefix=f"tuning_{tuning.name}_") as tmp:
-        rebuilt = report_tuning(tuning, Path(tmp), records_dir)
-        committed = results / rebuilt.name
-        if not committed.is_file():
-            return f"no committed report {rebuilt.name}"
-        missing = sorted(p.name for p in Path(tmp).glob("*.png") if not (results / p.name).is_file())
-        if missing:
-            return f"plot {missing[0]} of the rebuild is not committed"
-        if committed.read_text() != rebuilt.read_text():
-            return f"{rebuilt.name} differs from its rebuild"
-    return ""
+        report_tuning(tuning, Path(tmp), records_dir)
+        return grid.rebuild_problem(Path(tmp), results)

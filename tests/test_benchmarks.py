@@ -1020,7 +1020,9 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
 
     assert tune.check_tuning(tuning, out, records_dir) == ""
     (out / "tuning_t.md").write_text(report.replace("| npg | 1", "| npg | 2"))
-    assert tune.check_tuning(tuning, out, records_dir) == "tuning_t.md differs from its rebuild"
+    assert tune.check_tuning(tuning, out, records_dir).startswith(
+        "tuning_t.md differs from its rebuild in 2 line(s)"
+    )  # one row: out, in
     assert tune.check_tuning(tuning, out, tmp_path / "none").startswith("cannot rebuild: no records")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "sampler": "grid"})
     with pytest.raises(study.StudyError, match=r"'sampler' is one of \['tpe', 'random', 'auto'\], got 'grid'"):
