@@ -16,6 +16,8 @@ A tuning file gives every variant the same trial budget, so that the tuned entri
     pruner: median            # rl-zoo3's --pruner
     workers: 2                # processes filling each variant's study at once (one torch thread each)
     heartbeat: 60             # seconds: a killed worker's trial is marked failed after two silent intervals
+    bounds:                   # optional, for every variant: narrower ranges of sampled parameters (``--bound``)
+      batch_size_pow: "5:10"
 
     python -m benchmarks tune NAME [--workers N] [--variants ...] [--dry-run]   # run or resume
     python -m benchmarks report NAME            # records/tunings/NAME/*.json, then results/tuning_NAME.md
@@ -46,6 +48,8 @@ import records
 import yaml
 from study import REPO, StudyError, Variant, _distinct, _is_int, _require, _variant, study_names
 
+from sb3_pgx.samplers import SearchBound
+
 BENCHMARKS = Path(__file__).resolve().parent
 TUNINGS = BENCHMARKS / "tunings"
 LOGS = BENCHMARKS / "logs" / "tunings"
@@ -63,6 +67,7 @@ KEYS = {
     "pruner",
     "workers",
     "heartbeat",
+    "bounds",
 }
 SAMPLERS = ("tpe", "random", "auto")  # rl-zoo3's --sampler choices
 PRUNERS = ("median", "halving", "none")  # rl-zoo3's --pruner choices
@@ -84,6 +89,7 @@ class Tuning:
     pruner: str = "median"
     workers: int = 2
     heartbeat: int = 60
+    bounds: tuple[tuple[str, str], ...] = ()  # (parameter, "LOW:HIGH" or "A,B,..."), given to every worker
 
     def pairs(self) -> list[tuple[Variant, str]]:
         return [(variant, env) for variant in self.variants for env in variant.runs_on(self.envs)]
@@ -121,8 +127,16 @@ def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
         _require(_is_int(value) and value > 0, where, f"{key!r} is a positive integer, got {value!r}")
     for key, allowed in (("sampler", SAMPLERS), ("pruner", PRUNERS)):
         _require(data.get(key, allowed[0]) in allowed, where, f"{key!r} is one of {list(allowed)}, got {data.get(key)!r}")
+    bounds = data.get("bounds") or {}
+    _require(isinstance(bounds, dict), where, '\'bounds\' maps sampled parameters to "LOW:HIGH" or "A,B,..."')
+    for parameter, text in bounds.items():
+        try:
+            SearchBound.parse(str(text))
+        except ValueError as error:
+            raise StudyError(f"{where}: bounds: {parameter}: {error}") from None
     return Tuning(
         name=name,
+        bounds=tuple((str(parameter), str(text)) for parameter, text in bounds.items()),
         title=str(data["title"]),
         variants=variants,
         envs=tuple(data["envs"]),
@@ -153,6 +167,7 @@ def worker_command(tuning: Tuning, variant: Variant, env: str, logs: Path, worke
     command += ["--sampler", tuning.sampler, "--pruner", tuning.pruner, "-n", str(tuning.budget)]
     command += ["--n-evaluations", str(tuning.evaluations), "--eval-episodes", str(tuning.eval_episodes)]
     command += ["--heartbeat-interval", str(tuning.heartbeat), "--seed", str(seed), "--num-threads", "1"]
+    command += [f"--bound={parameter}={text}" for parameter, text in tuning.bounds]
     command += ["--no-optim-plots", "-f", str(storage.with_suffix("") / f"worker{worker}")]
     if variant.hyperparams:
         command += ["--conf-file", str(REPO / variant.hyperparams)]
@@ -309,6 +324,7 @@ def build_record(tuning: Tuning, variant: Variant, env: str, logs: Path) -> dict
             "eval_episodes": tuning.eval_episodes,
             "sampler": tuning.sampler,
             "pruner": tuning.pruner,
+            "bounds": dict(tuning.bounds),
             "invocations": invocations,
             "trials": trials,
         }
@@ -436,7 +452,12 @@ def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> l
         f"{tuning.evaluations} evaluations of {tuning.eval_episodes} episodes per trial (the value is the last one's "
         f"mean return), rl-zoo3's `{tuning.sampler}` sampler and `{tuning.pruner}` pruner, the workers of each start on "
         "one journal file. The searched spaces are the samplers' of `sb3_pgx.samplers` (rl-zoo3's for its own "
-        "algorithms)."
+        "algorithms)"
+        + (
+            ", with " + ", ".join(f"`{parameter}` in `{text}`" for parameter, text in tuning.bounds) + " (`--bound`)."
+            if tuning.bounds
+            else "."
+        )
     )
     header = (
         "| variant | trials | complete | pruned | failed | extra | best value | median of complete | trial hours | workers |"

@@ -180,6 +180,10 @@ def print_help_notes(prog: str, command: str) -> None:
             "heartbeat; a worker starting a trial fails those silent for twice that long (a killed worker's trial), "
             "so that no trial stays RUNNING and --max-total-trials is still reached"
         )
+        print(
+            f"{prog}: --bound NAME=LOW:HIGH or NAME=A,B,... (with -optimize; repeatable) draws the sampler's parameter "
+            "NAME from a narrower range or a subset of its choices (e.g. `--bound batch_size_pow=5:10`)"
+        )
 
 
 def split_log_formats(argv: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -235,6 +239,31 @@ def split_heartbeat_interval(argv: Sequence[str]) -> tuple[list[str], int | None
     if not is_tuning(rest) or _option(rest, "--storage") is None:
         raise CommandLineError("--heartbeat-interval is for tuning: it needs -optimize and --storage")
     return rest, seconds
+
+
+def split_bounds(argv: Sequence[str]) -> tuple[list[str], dict[str, Any]]:
+    """Take every ``--bound NAME=LOW:HIGH`` or ``--bound NAME=A,B,...`` (ours; with ``-optimize``) out of ``argv``:
+    (the rest, name -> :class:`~sb3_pgx.samplers.SearchBound`)."""
+    from sb3_pgx.samplers import SearchBound
+
+    rest: list[str] = []
+    bounds: dict[str, Any] = {}
+    args = iter(argv)
+    for arg in args:
+        if arg != "--bound" and not arg.startswith("--bound="):
+            rest.append(arg)
+            continue
+        value = next(args, None) if arg == "--bound" else arg[len("--bound=") :]
+        name, equals, text = (value or "").partition("=")
+        if not name or not equals or name.startswith("-"):
+            raise CommandLineError("--bound needs NAME=LOW:HIGH or NAME=A,B,... (a parameter of the sampler)")
+        try:
+            bounds[name] = SearchBound.parse(text)
+        except ValueError as error:
+            raise CommandLineError(f"--bound {name}: {error}") from None
+    if bounds and not is_tuning(rest):
+        raise CommandLineError("--bound is for tuning: it needs -optimize")
+    return rest, bounds
 
 
 def with_default_conf_file(argv: Sequence[str]) -> list[str]:
@@ -481,6 +510,7 @@ class TrainingRun:
     resume_from: str | None = None  # --resume: the checkpoint training continues from
     resume_statistics: str | None = None  # and the VecNormalize statistics saved with it
     optimizing: bool = False  # -optimize: trials, not one training run
+    bounds: dict[str, Any] = field(default_factory=dict)  # --bound: narrower sampler ranges, name -> SearchBound
 
 
 def _only_empty_logs(folder: Path) -> bool:
@@ -584,13 +614,18 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             # whole optimisation: --n-jobs threads share this manager, so they share the swap.)
             from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
 
-            from sb3_pgx.samplers import refine_policy_kwargs
+            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, refine_policy_kwargs
 
             sample = HYPERPARAMS_SAMPLER[self.algo]
+            bounded = bounded_sampler(sample, run.bounds)
             entry = self._hyperparams.get("policy_kwargs")
 
             def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-                return refine_policy_kwargs(entry, sample(trial, n_actions, n_envs, additional_args))
+                try:
+                    keywords = bounded(trial, n_actions, n_envs, additional_args)
+                except SearchBoundError as error:
+                    raise CommandLineError(str(error)) from None
+                return refine_policy_kwargs(entry, keywords)
 
             HYPERPARAMS_SAMPLER[self.algo] = refined_sample
             try:
@@ -862,6 +897,7 @@ def train(argv: Sequence[str], prog: str) -> None:
 
     argv, log_formats = split_log_formats(argv)
     argv, heartbeat_interval = split_heartbeat_interval(argv)
+    argv, bounds = split_bounds(argv)
     from sb3_pgx.common.finite import CHECK_FINITE_MODES
 
     argv, check_finite = split_option(argv, "--check-finite", CHECK_FINITE_MODES)
@@ -874,6 +910,7 @@ def train(argv: Sequence[str], prog: str) -> None:
     create_shared_study(argv)
     run = TrainingRun(
         optimizing=is_tuning(argv),
+        bounds=bounds,
         log_formats=log_formats,
         check_finite=check_finite or "error",
         resume_from=resume_from,

@@ -14,7 +14,9 @@ over them, so NPG's range is TRPO's times that count.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import optuna
@@ -181,6 +183,117 @@ def refine_policy_kwargs(entry: dict[str, Any] | None, keywords: Params) -> Para
     if not entry or "policy_kwargs" not in keywords:
         return keywords
     return {**keywords, "policy_kwargs": {**entry, **keywords["policy_kwargs"]}}
+
+
+class SearchBoundError(ValueError):
+    """A ``--bound`` that does not fit the sampler: on a parameter it does not draw, or leaving nothing of its range."""
+
+
+@dataclass(frozen=True)
+class SearchBound:
+    """A narrower range for one parameter a sampler draws: ``low``-``high`` (a number range, which also keeps the
+    numeric choices of a categorical parameter within it) or ``choices`` (a subset of a categorical parameter's)."""
+
+    low: float = -math.inf
+    high: float = math.inf
+    choices: tuple[Any, ...] | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> SearchBound:
+        """``"LOW:HIGH"`` or ``"A,B,..."`` (each choice read as an int, a float or else a string)."""
+        if ":" in text:
+            low, _, high = text.partition(":")
+            try:
+                bound = cls(low=float(low), high=float(high))
+            except ValueError:
+                raise ValueError(f"{text!r} is not LOW:HIGH with two numbers") from None
+            if bound.low > bound.high:
+                raise ValueError(f"{text!r}: LOW is above HIGH")
+            return bound
+        choices = tuple(_number_or_text(item.strip()) for item in text.split(",") if item.strip())
+        if not choices:
+            raise ValueError(f"{text!r} is neither LOW:HIGH nor a list of choices A,B,...")
+        return cls(choices=choices)
+
+    def __str__(self) -> str:
+        if self.choices is not None:
+            return ",".join(str(choice) for choice in self.choices)
+        return f"{_number_text(self.low)}:{_number_text(self.high)}"
+
+
+def _number_or_text(text: str) -> Any:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _number_text(value: float) -> str:
+    return str(int(value)) if float(value).is_integer() else str(value)
+
+
+class BoundedTrial:
+    """An Optuna trial whose ``suggest_*`` draw the named parameters from narrower ranges, so that an existing
+    sampler (rl-zoo3's own included) searches a part of its space without being rewritten. Everything else is the
+    trial's."""
+
+    def __init__(self, trial: optuna.Trial, bounds: Mapping[str, SearchBound]) -> None:
+        self._trial = trial
+        self._bounds = bounds
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._trial, name)
+
+    def _range(self, name: str, low: float, high: float) -> tuple[float, float]:
+        bound = self._bounds.get(name)
+        if bound is None:
+            return low, high
+        if bound.choices is not None:
+            raise SearchBoundError(f"--bound {name}: the sampler draws it from a range [{low}, {high}]; give LOW:HIGH")
+        narrowed = max(low, bound.low), min(high, bound.high)
+        if narrowed[0] > narrowed[1]:
+            raise SearchBoundError(f"--bound {name}={bound} leaves nothing of the sampler's range [{low}, {high}]")
+        return narrowed
+
+    def suggest_int(self, name: str, low: int, high: int, **kwargs: Any) -> int:
+        narrowed = self._range(name, low, high)
+        # (an integer range narrowed to whole numbers inside the bound)
+        return self._trial.suggest_int(name, math.ceil(narrowed[0]), math.floor(narrowed[1]), **kwargs)
+
+    def suggest_float(self, name: str, low: float, high: float, **kwargs: Any) -> float:
+        return self._trial.suggest_float(name, *self._range(name, low, high), **kwargs)
+
+    def suggest_categorical(self, name: str, choices: Sequence[Any]) -> Any:
+        bound = self._bounds.get(name)
+        if bound is not None:
+            if bound.choices is not None:
+                kept = [choice for choice in choices if choice in bound.choices]
+            else:
+                kept = [c for c in choices if isinstance(c, (int, float)) and bound.low <= c <= bound.high]
+            if not kept:
+                raise SearchBoundError(f"--bound {name}={bound} leaves none of the sampler's choices {list(choices)}")
+            choices = kept
+        return self._trial.suggest_categorical(name, choices)
+
+
+def bounded_sampler(sample: Callable[..., Params], bounds: Mapping[str, SearchBound]) -> Callable[..., Params]:
+    """rl-zoo3's sampler ``sample`` drawing the parameters of ``bounds`` from their narrower ranges; a bound on a
+    parameter the sampler does not draw is a :class:`SearchBoundError` (a misspelt name would otherwise tune the whole
+    space)."""
+    if not bounds:
+        return sample
+
+    def sample_bounded(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Params:
+        keywords = sample(BoundedTrial(trial, bounds), n_actions, n_envs, additional_args)
+        if unknown := sorted(set(bounds) - set(trial.params)):
+            raise SearchBoundError(
+                f"--bound {unknown[0]}: the sampler draws no such parameter (it draws {', '.join(sorted(trial.params))})"
+            )
+        return keywords
+
+    return sample_bounded
 
 
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)

@@ -2,7 +2,10 @@
 # Atari-Inspired Testbed for Thorough and Reproducible Reinforcement Learning Experiments", 2019) at equal trial
 # budgets, over their bundled entries (MinAtar's baseline network, which the sampled net_arch and activation refine).
 # PPG's search space is rl-zoo3's PPO space plus its phase keys and its network layout (arch). Tuned on Breakout
-# only, so that the entries it gives can be used on every game.
+# only, so that the entries it gives can be used on every game. The minibatch is drawn from 32 to 1024
+# (batch_size_pow 5-10, the range rl-zoo3's PPO sampler describes; it draws from 4): at 4 or 8 samples with 20 epochs a
+# trial of 500k steps takes 1.5-2.5 hours on one core (55 steps per second measured at 4 samples and 20 epochs,
+# against 4,000 at the bundled entry's 256 and 4), which would spend the whole budget on a few trials.
 title: PPO and PPG on MinAtar Breakout-v1 at equal trial budgets
 variants:
   ppo: {algo: ppo}
@@ -16,3 +19,5 @@ sampler: tpe
 pruner: median
 workers: 2
 heartbeat: 60
+bounds:
+  batch_size_pow: "5:10"
