@@ -119,10 +119,10 @@ def report_tuning(name: str, out: Path = RESULTS) -> int:
     return 0
 
 
-def check_tunings(written: set[str]) -> int:
-    """Check every tuning with records; the number that fail."""
+def check_tunings(written: set[str], names: list[str] | None = None) -> int:
+    """Check the tunings ``names`` (default: every one) that have records; the number that fail."""
     failures = 0
-    for name in tune.tuning_names():
+    for name in tune.tuning_names() if names is None else names:
         tuning = tune.load_tuning(name)
         if not tune.load_records(tuning):
             print(f"tuning {name}: no trials recorded yet, no report")
@@ -275,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
             tuning = tune.load_tuning(args.tuning)
             return tune.run_tuning(tuning, workers=args.workers, labels=args.variants, dry_run=args.dry_run)
         if args.study in tune.tuning_names():  # (tuning and study names differ: load_tuning checks)
-            return check_tunings(set()) if args.check else report_tuning(args.study)
+            return check_tunings(set(), [args.study]) if args.check else report_tuning(args.study)
         names = study_names() if args.all else [load_study(args.study).name]
         if args.check:
             return check_reports(names)

@@ -613,19 +613,22 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             # replacing them, as when the trial is trained again with --trial-id. (The registry is swapped for the
             # whole optimisation: --n-jobs threads share this manager, so they share the swap.)
             from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+            from stable_baselines3 import HerReplayBuffer
 
-            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, refine_policy_kwargs
+            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, draw_once, refine_policy_kwargs
 
             sample = HYPERPARAMS_SAMPLER[self.algo]
             bounded = bounded_sampler(sample, run.bounds)
             entry = self._hyperparams.get("policy_kwargs")
-
-            def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+            if run.bounds:  # a bound that does not fit the sampler stops here, before the first trial
+                replay = {"using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer}
                 try:
-                    keywords = bounded(trial, n_actions, n_envs, additional_args)
+                    draw_once(bounded, self.n_actions, self.n_envs, {**replay, "her_kwargs": {}})
                 except SearchBoundError as error:
                     raise CommandLineError(str(error)) from None
-                return refine_policy_kwargs(entry, keywords)
+
+            def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+                return refine_policy_kwargs(entry, bounded(trial, n_actions, n_envs, additional_args))
 
             HYPERPARAMS_SAMPLER[self.algo] = refined_sample
             try:

@@ -296,6 +296,18 @@ def bounded_sampler(sample: Callable[..., Params], bounds: Mapping[str, SearchBo
     return sample_bounded
 
 
+def draw_once(sample: Callable[..., Params], n_actions: int, n_envs: int, additional_args: dict) -> Params:
+    """One draw of ``sample`` on a throwaway in-memory trial: a bound that does not fit the sampler is reported before
+    any trial of the study starts (from inside a trial, Optuna would first log the trial as failed)."""
+    verbosity = optuna.logging.get_verbosity()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)  # (no "new study created in memory" line)
+    try:
+        trial = optuna.create_study().ask()
+    finally:
+        optuna.logging.set_verbosity(verbosity)
+    return sample(trial, n_actions, n_envs, additional_args)
+
+
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)
 SAMPLERS: dict[str, tuple[Suggest, Callable[[Params], Params]]] = {
     "ppg": (suggest_ppg, convert_ppg),

@@ -935,6 +935,7 @@ TUNING = {
     "variants": {"vpg": {"algo": "vpg", "overrides": {"n_envs": 1}}, "npg": {"algo": "npg", "overrides": {"n_envs": 1}}},
     "envs": ["CartPole-v1"],
     **{"trials": 2, "budget": 256, "evaluations": 1, "eval_episodes": 2, "sampler": "random", "pruner": "none"},
+    "bounds": {"n_steps_pow": "5:6"},
 }
 
 
@@ -946,6 +947,8 @@ def write_tuning(folder: Path, name: str, spec: dict) -> None:
 def test_a_tunings_workers_fill_every_variants_study_to_the_same_count_and_resume(tmp_path: Path) -> None:
     """Each (variant, env) study of a tuning file is filled by two real worker processes to the file's trial count;
     run again, it starts no worker."""
+    import optuna
+
     tune = benchmark_module("tune")
     write_tuning(tmp_path / "tunings", "t", TUNING)
     tuning = tune.load_tuning("t", tmp_path / "tunings")
@@ -955,6 +958,8 @@ def test_a_tunings_workers_fill_every_variants_study_to_the_same_count_and_resum
         trials = tune.open_study(tune.storage_path(logs, tuning, variant, env), tune.study_name(tuning, variant, env)).trials
         # (two workers finishing together may both have started one more trial)
         assert 2 <= sum(t.state.name == "COMPLETE" for t in trials) == len(trials) <= 3
+        # the file's bounds reach every worker's sampler
+        assert {t.distributions["n_steps_pow"] for t in trials} == {optuna.distributions.IntDistribution(5, 6)}
     started = (logs / "t" / "vpg_CartPole-v1.json").read_text()
     assert tune.run_tuning(tuning, logs) == 0  # resumed: nothing left to run, no worker started
     assert (logs / "t" / "vpg_CartPole-v1.json").read_text() == started
@@ -994,6 +999,7 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     assert printed[0] == "vpg CartPole-v1: 3/2 trials, done"
     assert len(printed) == 2 and "--algo npg" in printed[1] and "--seed 1001 " in printed[1]
     assert " -optimize " in printed[1] and "--max-total-trials 2 " in printed[1] and "--hyperparams n_envs:1" in printed[1]
+    assert " --bound=n_steps_pow=5:6 " in printed[1]
     with pytest.raises(study.StudyError, match=r"no variants \['nope'\]"):
         tune.run_tuning(tuning, logs, labels=["nope"], dry_run=True)
 
@@ -1004,6 +1010,7 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     record = json.loads(text)
     assert [t["state"] for t in record["trials"]] == ["COMPLETE", "FAIL", "PRUNED", "COMPLETE"]
     assert record["overrides"] == {"n_envs": "1"} and record["invocations"][0]["commit"]
+    assert record["bounds"] == {"n_steps_pow": "5:6"}
     assert record["invocations"][0]["workers"] == [["python", "-m", "sb3_pgx", "--conf-file", "hyperparams/vpg.yml"]]
     best = tune.best_trial(record, tuning.trials)
     assert best["number"] == 0  # trial 3 (80) is beyond the budget of 2 counted trials
@@ -1012,6 +1019,7 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     # trials, complete, pruned, failed, extra, best, median, hours, workers
     assert "| vpg | 2 | 1 | 1 | 1 | 1 | 20 | 20 |" in report and report.count("| 1 |\n") == 2
     assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 0 | 50 | 50 |" in report
+    assert "with `n_steps_pow` in `5:6` (`--bound`)." in report
     keywords = SAMPLERS["vpg"][1](best["params"])
     entry = yaml.safe_load(report.split("Best trial of `vpg` (vpg, value 20):")[1].split("```")[1].removeprefix("yaml"))
     assert entry["CartPole-v1"]["n_steps"] == keywords["n_steps"]
@@ -1026,6 +1034,9 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     assert tune.check_tuning(tuning, out, tmp_path / "none").startswith("cannot rebuild: no records")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "sampler": "grid"})
     with pytest.raises(study.StudyError, match=r"'sampler' is one of \['tpe', 'random', 'auto'\], got 'grid'"):
+        tune.load_tuning("bad", tmp_path / "tunings")
+    write_tuning(tmp_path / "tunings", "bad", {**TUNING, "bounds": {"n_steps_pow": "6:5"}})
+    with pytest.raises(study.StudyError, match="bounds: n_steps_pow: '6:5': LOW is above HIGH"):
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
     with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):
@@ -1044,3 +1055,12 @@ def test_tuned_values_read_back_as_rl_zoo3_reads_a_hyperparameter_file() -> None
     text = yaml.safe_load(f"p: {tune.zoo_value(policy_kwargs)}")["p"]
     assert text == "dict(net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.ReLU, ortho_init=False)"
     assert eval(text, {"nn": nn}) == policy_kwargs
+
+
+def test_checking_one_tunings_report_checks_that_tuning_only(monkeypatch, capsys) -> None:
+    command_line = benchmarks_command_line(monkeypatch)
+    names = command_line.tune.tuning_names()
+    assert len(names) >= 2
+    assert command_line.main(["report", names[-1], "--check"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("tuning ")]
+    assert len(lines) == 1 and lines[0].startswith(f"tuning {names[-1]}: ")

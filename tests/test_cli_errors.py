@@ -175,6 +175,23 @@ def test_heartbeat_interval_is_checked(extra, message, tmp_path):
 
 
 @pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--bound", "batch_size_pow=5:10"], "--bound is for tuning: it needs -optimize"),
+        (["-optimize", "--bound", "batch_size_pow"], "--bound needs NAME=LOW:HIGH or NAME=A,B,..."),
+        (["-optimize", "--bound=batch_size_pow=a:b"], "--bound batch_size_pow: 'a:b' is not LOW:HIGH with two numbers"),
+        # known only once the sampler has drawn: a misspelt name would otherwise tune the whole space
+        (["-optimize", "--bound", "batch_sizepow=5:10"], "--bound batch_sizepow: the sampler draws no such parameter"),
+        (["-optimize", "--bound", "batch_size_pow=11:12"], "--bound batch_size_pow=11:12 leaves nothing of the sampler's"),
+    ],
+    ids=["not-tuning", "no-range", "not-numbers", "unknown-name", "empty"],
+)
+def test_bounds_are_checked(extra, message, tmp_path):
+    result = run(*TRAIN, "--algo", "ppo", "-f", str(tmp_path / "logs"), "-n", "64", "--n-trials", "1", *extra, cwd=tmp_path)
+    assert message in one_error_line(result, "python -m sb3_pgx train")
+
+
+@pytest.mark.parametrize(
     ("entry", "extra", "message"),
     [
         ({"n_step": 64}, [], "unknown hyperparameter 'n_step' for ppo (in bad.yml); did you mean 'n_steps'?"),

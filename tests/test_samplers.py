@@ -175,3 +175,56 @@ def test_sampled_policy_kwargs_refine_the_entrys():
     assert refined["n_steps"] == 64 and entry == {"features_extractor_class": MinAtarCNN, "net_arch": []}
     assert refine_policy_kwargs(None, sampled) == sampled
     assert refine_policy_kwargs(entry, {"n_steps": 64}) == {"n_steps": 64}
+
+
+def test_bounds_narrow_a_samplers_ranges_and_choices():
+    """``--bound`` narrows rl-zoo3's own PPO sampler and ours alike: an integer and a float range, a categorical
+    parameter's choices by a subset or by a number range; the stored distributions are the narrowed ones."""
+    from rl_zoo3.hyperparams_opt import sample_ppo_params
+
+    from sb3_pgx.samplers import SearchBound, bounded_sampler
+
+    bounds = {"batch_size_pow": "5:7", "learning_rate": "1e-4:3e-4", "n_epochs": "5:10", "net_arch": "small,tiny"}
+    parsed = {name: SearchBound.parse(text) for name, text in bounds.items()}
+    assert [str(bound) for bound in parsed.values()] == ["5:7", "0.0001:0.0003", "5:10", "small,tiny"]
+    for sample in (sample_ppo_params, zoo_sampler("ppg")):
+        study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=1))
+        seen: dict[str, set] = {name: set() for name in bounds}
+        for _ in range(40):
+            trial = study.ask()
+            bounded_sampler(sample, parsed)(trial, 0, 1, {})
+            for name in bounds:
+                seen[name].add(trial.params[name])
+            study.tell(trial, 0.0)
+        assert seen["batch_size_pow"] == {5, 6, 7} and seen["n_epochs"] == {5, 10}
+        assert (
+            seen["net_arch"] == {"small", "tiny"} and 1e-4 <= min(seen["learning_rate"]) < max(seen["learning_rate"]) <= 3e-4
+        )
+        assert trial.distributions["batch_size_pow"] == optuna.distributions.IntDistribution(5, 7)
+        assert trial.distributions["n_epochs"] == optuna.distributions.CategoricalDistribution([5, 10])
+
+
+@pytest.mark.parametrize(
+    ("bound", "message"),
+    [
+        ("batch_sizepow=5:7", "draws no such parameter"),
+        ("batch_size_pow=11:12", "leaves nothing of the sampler's range"),
+        ("n_epochs=2:3", "leaves none of the sampler's choices"),
+        ("batch_size_pow=5,6", "draws it from a range"),
+    ],
+)
+def test_a_bound_that_does_not_fit_the_sampler_is_an_error(bound, message):
+    from sb3_pgx.samplers import SearchBound, SearchBoundError, bounded_sampler
+
+    name, _, text = bound.partition("=")
+    trial = optuna.create_study().ask()
+    with pytest.raises(SearchBoundError, match=message):
+        bounded_sampler(zoo_sampler("ppg"), {name: SearchBound.parse(text)})(trial, 0, 1, {})
+
+
+@pytest.mark.parametrize("text", ["", "5:", "a:b", "7:5"])
+def test_a_bound_that_is_not_a_range_or_choices_is_a_value_error(text):
+    from sb3_pgx.samplers import SearchBound
+
+    with pytest.raises(ValueError):
+        SearchBound.parse(text)
