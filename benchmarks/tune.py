@@ -48,8 +48,6 @@ import records
 import yaml
 from study import REPO, StudyError, Variant, _distinct, _is_int, _require, _variant, study_names
 
-from sb3_pgx.samplers import SearchBound
-
 BENCHMARKS = Path(__file__).resolve().parent
 TUNINGS = BENCHMARKS / "tunings"
 LOGS = BENCHMARKS / "logs" / "tunings"
@@ -129,7 +127,15 @@ def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
         _require(data.get(key, allowed[0]) in allowed, where, f"{key!r} is one of {list(allowed)}, got {data.get(key)!r}")
     bounds = data.get("bounds") or {}
     _require(isinstance(bounds, dict), where, '\'bounds\' maps sampled parameters to "LOW:HIGH" or "A,B,..."')
+    from sb3_pgx.samplers import SearchBound  # (imports rl-zoo3: only for a tuning file)
+
     for parameter, text in bounds.items():
+        _require(
+            isinstance(text, str),
+            where,
+            f'bounds: {parameter}: a quoted string "LOW:HIGH" or "A,B,..." (YAML reads 5:10 unquoted as a number), '
+            f"got {text!r}",
+        )
         try:
             SearchBound.parse(str(text))
         except ValueError as error:
@@ -226,6 +232,14 @@ def run_tuning(
         # so that the samplers do not replay their first draws
         count = min(workers, tuning.trials - done)
         commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, count + 1)]
+        invocations = (grid.read_json(storage.with_suffix(".json")) or {}).get("invocations", [])
+        started = {worker_bounds(worker) for invocation in invocations for worker in invocation["workers"]}
+        _require(
+            started <= {tuning.bounds},
+            f"tuning {tuning.name!r}",
+            f"{variant.label} on {env} was started with other bounds ({sorted(started)}) than the file's "
+            f"{list(tuning.bounds)}: Optuna would mix the two spaces (restore them, or tune under another name)",
+        )
         if dry_run:
             print("\n".join(" ".join(command) for command in commands))
             continue
@@ -274,6 +288,12 @@ def stop(processes: list[subprocess.Popen], grace: float = 30.0) -> None:
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
+
+
+def worker_bounds(command: list[str]) -> tuple[tuple[str, str], ...]:
+    """The ``--bound=NAME=TEXT`` arguments of a recorded worker command, as a tuning's ``bounds``."""
+    pairs = [arg.removeprefix("--bound=").partition("=") for arg in command if arg.startswith("--bound=")]
+    return tuple((name, text) for name, _, text in pairs)
 
 
 def note_invocation(path: Path, commands: list[list[str]]) -> None:

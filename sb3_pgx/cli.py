@@ -257,6 +257,8 @@ def split_bounds(argv: Sequence[str]) -> tuple[list[str], dict[str, Any]]:
         name, equals, text = (value or "").partition("=")
         if not name or not equals or name.startswith("-"):
             raise CommandLineError("--bound needs NAME=LOW:HIGH or NAME=A,B,... (a parameter of the sampler)")
+        if name in bounds:
+            raise CommandLineError(f"--bound {name} is given twice")
         try:
             bounds[name] = SearchBound.parse(text)
         except ValueError as error:
@@ -615,20 +617,25 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
             from stable_baselines3 import HerReplayBuffer
 
-            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, draw_once, refine_policy_kwargs
+            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, check_bounds, refine_policy_kwargs
 
             sample = HYPERPARAMS_SAMPLER[self.algo]
             bounded = bounded_sampler(sample, run.bounds)
             entry = self._hyperparams.get("policy_kwargs")
             if run.bounds:  # a bound that does not fit the sampler stops here, before the first trial
                 replay = {"using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer}
+                n_envs = 1 if self.algo == "ars" else self.n_envs  # (as the zoo's objective)
                 try:
-                    draw_once(bounded, self.n_actions, self.n_envs, {**replay, "her_kwargs": {}})
+                    check_bounds(sample, run.bounds, self.n_actions, n_envs, {**replay, "her_kwargs": {}})
                 except SearchBoundError as error:
                     raise CommandLineError(str(error)) from None
 
             def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-                return refine_policy_kwargs(entry, bounded(trial, n_actions, n_envs, additional_args))
+                try:
+                    keywords = bounded(trial, n_actions, n_envs, additional_args)
+                except SearchBoundError as error:  # (a range that depends on another draw, left empty by a bound)
+                    raise CommandLineError(str(error)) from None
+                return refine_policy_kwargs(entry, keywords)
 
             HYPERPARAMS_SAMPLER[self.algo] = refined_sample
             try:

@@ -200,7 +200,8 @@ class SearchBound:
 
     @classmethod
     def parse(cls, text: str) -> SearchBound:
-        """``"LOW:HIGH"`` or ``"A,B,..."`` (each choice read as an int, a float or else a string)."""
+        """``"LOW:HIGH"`` or ``"A,B,..."`` (each choice read as an int, a float, ``None``, ``True``, ``False`` or else
+        a string)."""
         if ":" in text:
             low, _, high = text.partition(":")
             try:
@@ -210,7 +211,7 @@ class SearchBound:
             if bound.low > bound.high:
                 raise ValueError(f"{text!r}: LOW is above HIGH")
             return bound
-        choices = tuple(_number_or_text(item.strip()) for item in text.split(",") if item.strip())
+        choices = tuple(_choice(item.strip()) for item in text.split(",") if item.strip())
         if not choices:
             raise ValueError(f"{text!r} is neither LOW:HIGH nor a list of choices A,B,...")
         return cls(choices=choices)
@@ -221,7 +222,9 @@ class SearchBound:
         return f"{_number_text(self.low)}:{_number_text(self.high)}"
 
 
-def _number_or_text(text: str) -> Any:
+def _choice(text: str) -> Any:
+    if text in ("None", "True", "False"):
+        return {"None": None, "True": True, "False": False}[text]
     for kind in (int, float):
         try:
             return kind(text)
@@ -232,6 +235,15 @@ def _number_or_text(text: str) -> Any:
 
 def _number_text(value: float) -> str:
     return str(int(value)) if float(value).is_integer() else str(value)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _on_grid(narrowed: tuple[float, float], low: Any, step: Any) -> tuple[Any, Any]:
+    """The first and last point of the sampler's grid ``low + k * step`` inside ``narrowed`` (first > last: none)."""
+    return low + math.ceil((narrowed[0] - low) / step) * step, low + math.floor((narrowed[1] - low) / step) * step
 
 
 class BoundedTrial:
@@ -257,21 +269,44 @@ class BoundedTrial:
             raise SearchBoundError(f"--bound {name}={bound} leaves nothing of the sampler's range [{low}, {high}]")
         return narrowed
 
-    def suggest_int(self, name: str, low: int, high: int, **kwargs: Any) -> int:
-        narrowed = self._range(name, low, high)
-        # (an integer range narrowed to whole numbers inside the bound)
-        return self._trial.suggest_int(name, math.ceil(narrowed[0]), math.floor(narrowed[1]), **kwargs)
+    def suggest_int(self, name: str, low: int, high: int, step: int = 1, log: bool = False) -> int:
+        first, last = _on_grid(self._range(name, low, high), low, step)
+        if first > last:
+            raise SearchBoundError(
+                f"--bound {name}={self._bounds[name]} holds none of the sampler's whole numbers {low} to {high}"
+            )
+        return self._trial.suggest_int(name, first, last, step=step, log=log)
 
-    def suggest_float(self, name: str, low: float, high: float, **kwargs: Any) -> float:
-        return self._trial.suggest_float(name, *self._range(name, low, high), **kwargs)
+    def suggest_float(self, name: str, low: float, high: float, *, step: float | None = None, log: bool = False) -> float:
+        narrowed = self._range(name, low, high)
+        if step is not None and name in self._bounds:
+            narrowed = (
+                low + math.ceil((narrowed[0] - low) / step) * step,
+                low + math.floor((narrowed[1] - low) / step) * step,
+            )
+        return self._trial.suggest_float(name, *narrowed, step=step, log=log)
+
+    # (Optuna's older spellings, so that a bound cannot be bypassed through them)
+    def suggest_uniform(self, name: str, low: float, high: float) -> float:
+        return self.suggest_float(name, low, high)
+
+    def suggest_loguniform(self, name: str, low: float, high: float) -> float:
+        return self.suggest_float(name, low, high, log=True)
+
+    def suggest_discrete_uniform(self, name: str, low: float, high: float, q: float) -> float:
+        return self.suggest_float(name, low, high, step=q)
 
     def suggest_categorical(self, name: str, choices: Sequence[Any]) -> Any:
         bound = self._bounds.get(name)
         if bound is not None:
             if bound.choices is not None:
+                if missing := [choice for choice in bound.choices if choice not in choices]:
+                    raise SearchBoundError(
+                        f"--bound {name}: {missing[0]!r} is not one of the sampler's choices {list(choices)}"
+                    )
                 kept = [choice for choice in choices if choice in bound.choices]
             else:
-                kept = [c for c in choices if isinstance(c, (int, float)) and bound.low <= c <= bound.high]
+                kept = [c for c in choices if _is_number(c) and bound.low <= c <= bound.high]
             if not kept:
                 raise SearchBoundError(f"--bound {name}={bound} leaves none of the sampler's choices {list(choices)}")
             choices = kept
@@ -279,33 +314,46 @@ class BoundedTrial:
 
 
 def bounded_sampler(sample: Callable[..., Params], bounds: Mapping[str, SearchBound]) -> Callable[..., Params]:
-    """rl-zoo3's sampler ``sample`` drawing the parameters of ``bounds`` from their narrower ranges; a bound on a
-    parameter the sampler does not draw is a :class:`SearchBoundError` (a misspelt name would otherwise tune the whole
-    space)."""
+    """rl-zoo3's sampler ``sample`` drawing the parameters of ``bounds`` from their narrower ranges (a bound that
+    leaves nothing of a range is a :class:`SearchBoundError`; :func:`check_bounds` finds most before a study starts)."""
     if not bounds:
         return sample
 
     def sample_bounded(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> Params:
-        keywords = sample(BoundedTrial(trial, bounds), n_actions, n_envs, additional_args)
-        if unknown := sorted(set(bounds) - set(trial.params)):
-            raise SearchBoundError(
-                f"--bound {unknown[0]}: the sampler draws no such parameter (it draws {', '.join(sorted(trial.params))})"
-            )
-        return keywords
+        return sample(BoundedTrial(trial, bounds), n_actions, n_envs, additional_args)
 
     return sample_bounded
 
 
-def draw_once(sample: Callable[..., Params], n_actions: int, n_envs: int, additional_args: dict) -> Params:
-    """One draw of ``sample`` on a throwaway in-memory trial: a bound that does not fit the sampler is reported before
-    any trial of the study starts (from inside a trial, Optuna would first log the trial as failed)."""
+def check_bounds(
+    sample: Callable[..., Params],
+    bounds: Mapping[str, SearchBound],
+    n_actions: int,
+    n_envs: int,
+    additional_args: dict,
+    draws: int = 16,
+) -> None:
+    """Draw ``sample`` with ``bounds`` on throwaway in-memory trials (random draws, so that parameters drawn only for
+    some values of others show up), so that a bound that does not fit the sampler is a :class:`SearchBoundError`
+    before any trial of the study starts: a bound on a parameter the sampler never drew (a misspelt name would
+    otherwise tune the whole space) or one that leaves nothing of a range."""
     verbosity = optuna.logging.get_verbosity()
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # (no "new study created in memory" line)
     try:
-        trial = optuna.create_study().ask()
+        study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
     finally:
         optuna.logging.set_verbosity(verbosity)
-    return sample(trial, n_actions, n_envs, additional_args)
+    drawn: set[str] = set()
+    bounded = bounded_sampler(sample, bounds)
+    for _ in range(draws):
+        trial = study.ask()
+        bounded(trial, n_actions, n_envs, additional_args)
+        drawn |= set(trial.params)
+        study.tell(trial, 0.0)
+    if unknown := sorted(set(bounds) - drawn):
+        raise SearchBoundError(
+            f"--bound {unknown[0]}: the sampler draws no such parameter (it draws {', '.join(sorted(drawn))})"
+        )
 
 
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)

@@ -991,7 +991,8 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
             else:
                 trials.tell(trial, state=states[value])
         conf = BENCHMARKS.parent / "hyperparams" / "vpg.yml"
-        tune.note_invocation(storage.with_suffix(".json"), [[sys.executable, "-m", "sb3_pgx", "--conf-file", str(conf)]])
+        worker = [sys.executable, "-m", "sb3_pgx", "--conf-file", str(conf), "--bound=n_steps_pow=5:6"]
+        tune.note_invocation(storage.with_suffix(".json"), [worker])
 
     # resuming: vpg has its 2 counted trials (the failed one does not count), npg 1 of 2: one worker, a new seed
     assert tune.run_tuning(tuning, logs, workers=2, dry_run=True) == 0
@@ -1002,6 +1003,11 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     assert " --bound=n_steps_pow=5:6 " in printed[1]
     with pytest.raises(study.StudyError, match=r"no variants \['nope'\]"):
         tune.run_tuning(tuning, logs, labels=["nope"], dry_run=True)
+    # a resume with other bounds would mix two search spaces in one study
+    write_tuning(tmp_path / "tunings", "t", {**TUNING, "bounds": {"n_steps_pow": "5:7"}})
+    with pytest.raises(study.StudyError, match=r"npg on CartPole-v1 was started with other bounds"):
+        tune.run_tuning(tune.load_tuning("t", tmp_path / "tunings"), logs, dry_run=True)
+    write_tuning(tmp_path / "tunings", "t", TUNING)
 
     written = tune.collect(tuning, logs, records_dir)
     assert [path.name for path in written] == ["vpg_CartPole-v1.json", "npg_CartPole-v1.json"]
@@ -1011,7 +1017,9 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     assert [t["state"] for t in record["trials"]] == ["COMPLETE", "FAIL", "PRUNED", "COMPLETE"]
     assert record["overrides"] == {"n_envs": "1"} and record["invocations"][0]["commit"]
     assert record["bounds"] == {"n_steps_pow": "5:6"}
-    assert record["invocations"][0]["workers"] == [["python", "-m", "sb3_pgx", "--conf-file", "hyperparams/vpg.yml"]]
+    assert record["invocations"][0]["workers"] == [
+        ["python", "-m", "sb3_pgx", "--conf-file", "hyperparams/vpg.yml", "--bound=n_steps_pow=5:6"]
+    ]
     best = tune.best_trial(record, tuning.trials)
     assert best["number"] == 0  # trial 3 (80) is beyond the budget of 2 counted trials
 
@@ -1037,6 +1045,9 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "bounds": {"n_steps_pow": "6:5"}})
     with pytest.raises(study.StudyError, match="bounds: n_steps_pow: '6:5': LOW is above HIGH"):
+        tune.load_tuning("bad", tmp_path / "tunings")
+    write_tuning(tmp_path / "tunings", "bad", {**TUNING, "bounds": {"n_steps_pow": 310}})  # YAML's reading of 5:10
+    with pytest.raises(study.StudyError, match=r"bounds: n_steps_pow: a quoted string"):
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
     with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):

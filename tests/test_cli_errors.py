@@ -180,11 +180,12 @@ def test_heartbeat_interval_is_checked(extra, message, tmp_path):
         (["--bound", "batch_size_pow=5:10"], "--bound is for tuning: it needs -optimize"),
         (["-optimize", "--bound", "batch_size_pow"], "--bound needs NAME=LOW:HIGH or NAME=A,B,..."),
         (["-optimize", "--bound=batch_size_pow=a:b"], "--bound batch_size_pow: 'a:b' is not LOW:HIGH with two numbers"),
+        (["-optimize", "--bound=n_epochs=1,5", "--bound=n_epochs=5"], "--bound n_epochs is given twice"),
         # known only once the sampler has drawn: a misspelt name would otherwise tune the whole space
         (["-optimize", "--bound", "batch_sizepow=5:10"], "--bound batch_sizepow: the sampler draws no such parameter"),
         (["-optimize", "--bound", "batch_size_pow=11:12"], "--bound batch_size_pow=11:12 leaves nothing of the sampler's"),
     ],
-    ids=["not-tuning", "no-range", "not-numbers", "unknown-name", "empty"],
+    ids=["not-tuning", "no-range", "not-numbers", "twice", "unknown-name", "empty"],
 )
 def test_bounds_are_checked(extra, message, tmp_path):
     result = run(*TRAIN, "--algo", "ppo", "-f", str(tmp_path / "logs"), "-n", "64", "--n-trials", "1", *extra, cwd=tmp_path)

@@ -205,21 +205,43 @@ def test_bounds_narrow_a_samplers_ranges_and_choices():
 
 
 @pytest.mark.parametrize(
-    ("bound", "message"),
+    ("sampler", "bound", "message"),
     [
-        ("batch_sizepow=5:7", "draws no such parameter"),
-        ("batch_size_pow=11:12", "leaves nothing of the sampler's range"),
-        ("n_epochs=2:3", "leaves none of the sampler's choices"),
-        ("batch_size_pow=5,6", "draws it from a range"),
+        ("ppg", "batch_sizepow=5:7", "draws no such parameter"),
+        ("ppg", "batch_size_pow=11:12", "leaves nothing of the sampler's range"),
+        ("ppg", "batch_size_pow=5.5:5.9", "holds none of the sampler's whole numbers 2 to 10"),
+        ("ppg", "n_epochs=2:3", "leaves none of the sampler's choices"),
+        ("ppg", "batch_size_pow=5,6", "draws it from a range"),
+        ("ppg", "net_arch=small,huge", "'huge' is not one of the sampler's choices"),
+        # rl-zoo3's DQN draws subsample_steps from 1 to min(train_freq, 8): the random draws find a train_freq below 5
+        ("dqn", "subsample_steps=5:8", "leaves nothing of the sampler's range"),
     ],
 )
-def test_a_bound_that_does_not_fit_the_sampler_is_an_error(bound, message):
-    from sb3_pgx.samplers import SearchBound, SearchBoundError, bounded_sampler
+def test_a_bound_that_does_not_fit_the_sampler_stops_before_a_study_starts(sampler, bound, message):
+    from rl_zoo3.hyperparams_opt import sample_dqn_params
 
+    from sb3_pgx.samplers import SearchBound, SearchBoundError, check_bounds
+
+    sample = sample_dqn_params if sampler == "dqn" else zoo_sampler(sampler)
     name, _, text = bound.partition("=")
-    trial = optuna.create_study().ask()
     with pytest.raises(SearchBoundError, match=message):
-        bounded_sampler(zoo_sampler("ppg"), {name: SearchBound.parse(text)})(trial, 0, 1, {})
+        check_bounds(sample, {name: SearchBound.parse(text)}, 1, 1, {"using_her_replay_buffer": False, "her_kwargs": {}})
+
+
+def test_bounded_choices_read_python_words_and_number_ranges_skip_booleans():
+    from sb3_pgx.samplers import SearchBound, bounded_sampler
+
+    assert SearchBound.parse("normal,None,True").choices == ("normal", None, True)
+
+    def sample(trial, n_actions, n_envs, additional_args):
+        return {
+            "noise": trial.suggest_categorical("noise", ["normal", None]),
+            "x": trial.suggest_categorical("x", [0, 1, True]),
+        }
+
+    trial = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0)).ask()
+    bounded_sampler(sample, {"noise": SearchBound.parse("None"), "x": SearchBound.parse("0:1")})(trial, 0, 1, {})
+    assert trial.distributions["noise"].choices == (None,) and trial.distributions["x"].choices == (0, 1)
 
 
 @pytest.mark.parametrize("text", ["", "5:", "a:b", "7:5"])
