@@ -178,18 +178,41 @@ def test_heartbeat_interval_is_checked(extra, message, tmp_path):
     ("extra", "message"),
     [
         (["--bound", "batch_size_pow=5:10"], "--bound is for tuning: it needs -optimize"),
-        (["-optimize", "--bound", "batch_size_pow"], "--bound needs NAME=LOW:HIGH or NAME=A,B,..."),
-        (["-optimize", "--bound=batch_size_pow=a:b"], "--bound batch_size_pow: 'a:b' is not LOW:HIGH with two numbers"),
-        (["-optimize", "--bound=n_epochs=1,5", "--bound=n_epochs=5"], "--bound n_epochs is given twice"),
         # known only once the sampler has drawn: a misspelt name would otherwise tune the whole space
         (["-optimize", "--bound", "batch_sizepow=5:10"], "--bound batch_sizepow: the sampler draws no such parameter"),
         (["-optimize", "--bound", "batch_size_pow=11:12"], "--bound batch_size_pow=11:12 leaves nothing of the sampler's"),
     ],
-    ids=["not-tuning", "no-range", "not-numbers", "twice", "unknown-name", "empty"],
+    ids=["not-tuning", "unknown-name", "empty"],
 )
 def test_bounds_are_checked(extra, message, tmp_path):
     result = run(*TRAIN, "--algo", "ppo", "-f", str(tmp_path / "logs"), "-n", "64", "--n-trials", "1", *extra, cwd=tmp_path)
     assert message in one_error_line(result, "python -m sb3_pgx train")
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--bound", "batch_size_pow"], "--bound needs NAME=LOW:HIGH or NAME=A,B,..."),
+        (["--bound"], "--bound needs NAME=LOW:HIGH or NAME=A,B,..."),
+        (["--bound=batch_size_pow=a:b"], "--bound batch_size_pow: 'a:b' is not LOW:HIGH with two numbers"),
+        (["--bound=n_epochs=1,5", "--bound=n_epochs=5"], "--bound n_epochs is given twice"),
+    ],
+    ids=["no-range", "no-value", "not-numbers", "twice"],
+)
+def test_bound_arguments_are_checked_before_the_zoo_starts(extra, message):
+    from sb3_pgx.cli import CommandLineError, split_bounds
+
+    with pytest.raises(CommandLineError) as error:
+        split_bounds(["--algo", "ppo", "-optimize", *extra])
+    assert message in str(error.value)
+
+
+def test_bound_arguments_leave_the_rest_for_the_zoo():
+    from sb3_pgx.cli import split_bounds
+
+    rest, bounds = split_bounds(["-optimize", "--bound", "n_epochs=1,5", "-n", "64", "--bound=batch_size_pow=5:10"])
+    assert rest == ["-optimize", "-n", "64"]
+    assert {name: str(bound) for name, bound in bounds.items()} == {"n_epochs": "1,5", "batch_size_pow": "5:10"}
 
 
 @pytest.mark.parametrize(
