@@ -228,6 +228,15 @@ def collect(study: str, logs: Path, records: Path) -> list[Path]:
     return written
 
 
+def read_record(path: Path, schema: str = SCHEMA) -> dict[str, Any]:
+    """One record file; ``ValueError`` for a record of another schema, so that a report never reads a format it does
+    not know."""
+    record = json.loads(path.read_text())
+    if record.get("schema") != schema:
+        raise ValueError(f"{path}: schema {record.get('schema')!r}, this code reads {schema!r}")
+    return record
+
+
 def load(records: Path, study: str) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """The run records of ``study`` (by run id) and its runner invocations; ``ValueError`` for a record of another
     schema, so that a report never reads a format it does not know."""
@@ -236,10 +245,7 @@ def load(records: Path, study: str) -> tuple[list[dict[str, Any]], list[dict[str
     for path in sorted(folder.glob("*.json")):
         if path.name == grid.GRID_FILE:
             continue
-        record = json.loads(path.read_text())
-        if record.get("schema") != SCHEMA:
-            raise ValueError(f"{path}: schema {record.get('schema')!r}, this code reads {SCHEMA!r}")
-        runs.append(record)
+        runs.append(read_record(path))
     invocations = (grid.read_json(folder / grid.GRID_FILE) or {}).get("invocations", [])
     return runs, invocations
 

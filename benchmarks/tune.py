@@ -32,7 +32,6 @@ so far against the trial number.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -368,10 +367,7 @@ def load_records(tuning: Tuning, records_dir: Path = RECORDS) -> list[dict[str, 
     for variant, env in tuning.pairs():
         path = records_dir / tuning.name / f"{pair_id(variant, env)}.json"
         if path.is_file():
-            record = json.loads(path.read_text())
-            if record.get("schema") != SCHEMA:
-                raise ValueError(f"{path}: schema {record.get('schema')!r}, this code reads {SCHEMA!r}")
-            loaded.append(record)
+            loaded.append(records.read_record(path, SCHEMA))
     return loaded
 
 

@@ -1075,3 +1075,16 @@ def test_checking_one_tunings_report_checks_that_tuning_only(monkeypatch, capsys
     assert command_line.main(["report", names[-1], "--check"]) == 0
     lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("tuning ")]
     assert len(lines) == 1 and lines[0].startswith(f"tuning {names[-1]}: ")
+
+
+def test_a_record_of_another_schema_is_refused_by_studies_and_tunings(tmp_path: Path) -> None:
+    records, tune = benchmark_module("records"), benchmark_module("tune")
+    write_tuning(tmp_path / "tunings", "t", TUNING)
+    tuning = tune.load_tuning("t", tmp_path / "tunings")
+    for folder, name in ((tmp_path / "records" / "s", "run.json"), (tmp_path / "records" / "t", "vpg_CartPole-v1.json")):
+        folder.mkdir(parents=True)
+        (folder / name).write_text(json.dumps({"schema": "other/9"}))
+    with pytest.raises(ValueError, match="schema 'other/9', this code reads 'sb3-pgx-run-record/"):
+        records.load(tmp_path / "records", "s")
+    with pytest.raises(ValueError, match="schema 'other/9', this code reads 'sb3-pgx-tuning-record/1'"):
+        tune.load_records(tuning, tmp_path / "records")
