@@ -35,22 +35,27 @@ PathFollowingPID-v0:
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
-# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): rl-zoo3's Atari PPO rollout and optimiser
-# settings (its `atari` entry: 8 envs x 128 steps, 4 epochs of minibatches of 256, learning rate and clip range
-# decaying linearly from 2.5e-4 and 0.1) with MinAtar's own baseline network (sb3_pgx.common.torch_layers.MinAtarCNN:
-# one 3x3 convolution of 16 channels and 128 units, the heads directly on them), 5M steps. Not yet tuned.
+# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): MinAtar's own baseline network
+# (sb3_pgx.common.torch_layers.MinAtarCNN: one 3x3 convolution of 16 channels and 128 units) under the heads that
+# rl-zoo3's PPO sampler chose, 8 envs, 5M steps. The other keys are the best of 20 trials of 500k steps on
+# Breakout-v1 (the tuning `minatar`, benchmarks/results/tuning_minatar.md; rl-zoo3's PPO search space with minibatches
+# of 32 to 1024), used for every game. Before tuning the entry was rl-zoo3's Atari PPO settings (8 envs x 128 steps,
+# 4 epochs of minibatches of 256, learning rate and clip range decaying linearly from 2.5e-4 and 0.1).
 MinAtar/Breakout-v1: &minatar
   n_envs: 8
   n_timesteps: !!float 5e6
   policy: 'MlpPolicy'
-  n_steps: 128
-  n_epochs: 4
-  batch_size: 256
-  learning_rate: lin_2.5e-4
-  clip_range: lin_0.1
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 5
+  learning_rate: 0.00090481295
+  clip_range: 0.2
+  gamma: 0.984878736
+  gae_lambda: 0.976724196
   vf_coef: 0.5
-  ent_coef: 0.01
-  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=[])"
+  ent_coef: 0.078233764
+  max_grad_norm: 1.6977522
+  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=dict(pi=[64], vf=[64]), activation_fn=nn.Tanh)"
 
 MinAtar/SpaceInvaders-v1:
   <<: *minatar

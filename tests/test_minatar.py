@@ -7,6 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+import yaml
 from torch import nn
 
 import sb3_pgx.envs
@@ -83,7 +84,10 @@ def test_command_line_trains_minatar_with_the_bundled_entry(algo: str, tmp_path)
     [zip_file] = list(tmp_path.glob(f"{algo}/MinAtar-Breakout-v1_1/MinAtar-Breakout-v1.zip"))
     model = (PPG if algo == "ppg" else PPO).load(zip_file)
     extractor = model.policy.pi_features_extractor if algo == "ppg" else model.policy.features_extractor
-    assert isinstance(extractor, MinAtarCNN) and (model.n_envs, model.n_steps) == (8, 128)
+    from sb3_pgx.zoo import bundled_hyperparams
+
+    expected = yaml.safe_load(bundled_hyperparams(algo).read_text())["MinAtar/Breakout-v1"]
+    assert isinstance(extractor, MinAtarCNN) and (model.n_envs, model.n_steps) == (expected["n_envs"], expected["n_steps"])
 
 
 def test_command_line_names_the_extra_when_minatar_is_missing(monkeypatch) -> None:
