@@ -1,7 +1,8 @@
 # PPG (Cobbe et al., "Phasic Policy Gradient", ICML 2021) against PPO on MinAtar (Young and Tian, "MinAtar: An
 # Atari-Inspired Testbed for Thorough and Reproducible Reinforcement Learning Experiments", 2019), pixel
 # observations on a 10x10 grid where PPG's separate value training should pay, both with their bundled MinAtar
-# entries (the same rollouts, optimiser and network). "Steps to threshold" counts the steps to PPO's final return.
+# entries, each set to the best trial of the tuning `minatar` (equal trial budgets) before this study runs. "Steps to
+# threshold" counts the steps to PPO's final return.
 title: PPG against PPO on MinAtar
 variants:
   ppg: {algo: ppg}
