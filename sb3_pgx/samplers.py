@@ -65,13 +65,18 @@ def _suggest_npg(trial: optuna.Trial, n_actions: int = 0) -> None:
     trial.suggest_float("target_kl", KL_PER_DIMENSION[0] * dims, KL_PER_DIMENSION[1] * dims, log=True)
 
 
+def _rollout_size(params: Params, kwargs: Params) -> int:
+    """Samples per rollout, ``n_steps * n_envs`` (trials stored before ``n_envs`` was recorded assume one env)."""
+    return kwargs["n_steps"] * params.get("n_envs", 1)
+
+
 def _convert_rollout(params: Params, keys: tuple[str, ...]) -> Params:
     """rl-zoo3's on-policy conversion of the shared part, then a batch size no larger than a rollout."""
     shared = ("n_steps_pow", "batch_size_pow", "one_minus_gamma", "one_minus_gae_lambda", "learning_rate", "net_arch")
     kwargs = convert_onpolicy_params({k: params[k] for k in (*shared, "activation_fn")})
-    # a minibatch no larger than the rollout, n_steps * n_envs: what SB3's PPO makes of a larger one (it warns and
-    # takes the whole rollout), which our classes refuse; trials stored before n_envs was recorded assume one env
-    kwargs["batch_size"] = min(kwargs["batch_size"], kwargs["n_steps"] * params.get("n_envs", 1))
+    # a minibatch no larger than the rollout: what SB3's PPO makes of a larger one (it warns and takes the whole
+    # rollout), which our classes refuse
+    kwargs["batch_size"] = min(kwargs["batch_size"], _rollout_size(params, kwargs))
     kwargs.update({k: params[k] for k in keys})
     return kwargs
 
@@ -95,7 +100,7 @@ def suggest_ppg(trial: optuna.Trial, n_actions: int = 0) -> None:
 
 def convert_ppg(params: Params) -> Params:
     kwargs = _convert_rollout(params, (*PPO_KEYS, "n_value_epochs", "n_policy_iterations", "n_aux_epochs", "beta_clone"))
-    aux_buffer = kwargs["n_steps"] * params.get("n_envs", 1) * kwargs["n_policy_iterations"]
+    aux_buffer = _rollout_size(params, kwargs) * kwargs["n_policy_iterations"]
     kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], aux_buffer)
     if "arch" in params:  # (trials stored by sb3-pgx 0.2 and earlier did not tune it: the entry's arch stays)
         kwargs["arch"] = params["arch"]
