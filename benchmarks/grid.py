@@ -303,12 +303,11 @@ def rebuild_problem(rebuilt: Path, committed: Path) -> str:
     rebuilt plot is committed, else the first difference."""
     import difflib
 
-    plots = {p.name for p in rebuilt.glob("*.png")}
+    missing = sorted({p.name for p in rebuilt.glob("*.png")} - {p.name for p in committed.glob("*.png")})
     for path in sorted(rebuilt.rglob("*.md")):
         name = path.relative_to(rebuilt)
         if not (committed / name).is_file():
             return f"no committed report {name}"
-        missing = sorted(plots - {p.name for p in committed.glob("*.png")})
         if missing:
             return f"plot {missing[0]} of the rebuild is not committed"
         diff = difflib.unified_diff(

@@ -206,22 +206,30 @@ def is_tuning(argv: Sequence[str]) -> bool:
     return any(arg in ("-optimize", "--optimize-hyperparameters") for arg in argv)
 
 
-def split_option(argv: Sequence[str], name: str, choices: Sequence[str] = ()) -> tuple[list[str], str | None]:
-    """Take a one-value flag of ours (``name VALUE`` or ``name=VALUE``; rl-zoo3 does not know it) out of ``argv``:
-    (the rest, the value of its last occurrence or None). With ``choices``, any other value is a
-    :class:`CommandLineError`."""
+def split_option_values(argv: Sequence[str], name: str, needs: str = "a value") -> tuple[list[str], list[str]]:
+    """Take every ``name VALUE`` or ``name=VALUE`` (a flag of ours; rl-zoo3 does not know it) out of ``argv``: (the
+    rest, the values in order). ``name`` without a value is a :class:`CommandLineError` saying it ``needs``."""
     rest: list[str] = []
-    value = None
+    values: list[str] = []
     args = iter(argv)
     for arg in args:
         if arg == name:
             value = next(args, None)
             if value is None or value.startswith("-"):
-                raise CommandLineError(f"{name} needs a value")
+                raise CommandLineError(f"{name} needs {needs}")
+            values.append(value)
         elif arg.startswith(f"{name}="):
-            value = arg[len(name) + 1 :]
+            values.append(arg[len(name) + 1 :])
         else:
             rest.append(arg)
+    return rest, values
+
+
+def split_option(argv: Sequence[str], name: str, choices: Sequence[str] = ()) -> tuple[list[str], str | None]:
+    """Take a one-value flag of ours out of ``argv`` (:func:`split_option_values`): (the rest, the value of its last
+    occurrence or None). With ``choices``, any other value is a :class:`CommandLineError`."""
+    rest, values = split_option_values(argv, name)
+    value = values[-1] if values else None
     if choices and value is not None and value not in choices:
         raise CommandLineError(f"{name}: {value!r} is not one of {', '.join(choices)}")
     return rest, value
@@ -246,17 +254,13 @@ def split_bounds(argv: Sequence[str]) -> tuple[list[str], dict[str, Any]]:
     (the rest, name -> :class:`~sb3_pgx.samplers.SearchBound`)."""
     from sb3_pgx.samplers import SearchBound
 
-    rest: list[str] = []
+    needs = "NAME=LOW:HIGH or NAME=A,B,... (a parameter of the sampler)"
+    rest, values = split_option_values(argv, "--bound", needs)
     bounds: dict[str, Any] = {}
-    args = iter(argv)
-    for arg in args:
-        if arg != "--bound" and not arg.startswith("--bound="):
-            rest.append(arg)
-            continue
-        value = next(args, None) if arg == "--bound" else arg[len("--bound=") :]
-        name, equals, text = (value or "").partition("=")
-        if not name or not equals or name.startswith("-"):
-            raise CommandLineError("--bound needs NAME=LOW:HIGH or NAME=A,B,... (a parameter of the sampler)")
+    for value in values:
+        name, equals, text = value.partition("=")
+        if not name or not equals:
+            raise CommandLineError(f"--bound needs {needs}")
         if name in bounds:
             raise CommandLineError(f"--bound {name} is given twice")
         try:
@@ -622,24 +626,19 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             sample = HYPERPARAMS_SAMPLER[self.algo]
             bounded = bounded_sampler(sample, run.bounds)
             entry = self._hyperparams.get("policy_kwargs")
-            if run.bounds:  # a bound that does not fit the sampler stops here, before the first trial
-                replay = {"using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer}
-                n_envs = 1 if self.algo == "ars" else self.n_envs  # (as the zoo's objective)
-                try:
-                    check_bounds(sample, run.bounds, self.n_actions, n_envs, {**replay, "her_kwargs": {}})
-                except SearchBoundError as error:
-                    raise CommandLineError(str(error)) from None
 
             def refined_sample(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-                try:
-                    keywords = bounded(trial, n_actions, n_envs, additional_args)
-                except SearchBoundError as error:  # (a range that depends on another draw, left empty by a bound)
-                    raise CommandLineError(str(error)) from None
-                return refine_policy_kwargs(entry, keywords)
+                return refine_policy_kwargs(entry, bounded(trial, n_actions, n_envs, additional_args))
 
             HYPERPARAMS_SAMPLER[self.algo] = refined_sample
             try:
+                if run.bounds:  # a bound that does not fit the sampler stops here, before the first trial
+                    replay = {"using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer}
+                    n_envs = 1 if self.algo == "ars" else self.n_envs  # (as the zoo's objective)
+                    check_bounds(sample, run.bounds, self.n_actions, n_envs, {**replay, "her_kwargs": {}})
                 super().hyperparameters_optimization()
+            except SearchBoundError as error:  # (also from a trial: a range that depends on another draw, left empty)
+                raise CommandLineError(str(error)) from None
             finally:
                 HYPERPARAMS_SAMPLER[self.algo] = sample
 

@@ -285,10 +285,7 @@ class BoundedTrial:
     def suggest_float(self, name: str, low: float, high: float, *, step: float | None = None, log: bool = False) -> float:
         narrowed = self._range(name, low, high)
         if step is not None and name in self._bounds:
-            narrowed = (
-                low + math.ceil((narrowed[0] - low) / step) * step,
-                low + math.floor((narrowed[1] - low) / step) * step,
-            )
+            narrowed = _on_grid(narrowed, low, step)
         return self._trial.suggest_float(name, *narrowed, step=step, log=log)
 
     # (Optuna's older spellings, so that a bound cannot be bypassed through them)
