@@ -209,10 +209,16 @@ def progress(tuning: Tuning, variant: Variant, env: str, logs: Path) -> str:
 
 
 def run_tuning(
-    tuning: Tuning, logs: Path = LOGS, workers: int | None = None, labels: list[str] | None = None, dry_run: bool = False
+    tuning: Tuning,
+    logs: Path = LOGS,
+    workers: int | None = None,
+    labels: list[str] | None = None,
+    dry_run: bool = False,
+    records_dir: Path = RECORDS,
 ) -> int:
     """Run or resume each (variant, env) study of the tuning with ``workers`` processes; 0 if all reached their
-    trial count."""
+    trial count. A study with a committed record but no journal (a fresh checkout) is first rebuilt from its record
+    (:func:`restore_study`)."""
     workers = workers or tuning.workers
     if workers > grid.usable_cpus():
         raise StudyError(f"--workers {workers}: more than the {grid.usable_cpus()} CPUs (CPU times would measure the load)")
@@ -223,7 +229,14 @@ def run_tuning(
         if labels and variant.label not in labels:
             continue
         storage = storage_path(logs, tuning, variant, env)
-        done = counted_trials(open_study(storage, study_name(tuning, variant, env)))
+        record = None if storage.is_file() else committed_record(tuning, variant, env, records_dir)
+        if record is not None and dry_run:
+            print(f"{variant.label} {env}: its journal would be rebuilt from its record")
+            done = sum(trial["state"] in COUNTED for trial in record["trials"])
+        else:
+            if record is not None:
+                restore_study(tuning, variant, env, logs, record)
+            done = counted_trials(open_study(storage, study_name(tuning, variant, env)))
         if done >= tuning.trials:
             print(f"{variant.label} {env}: {done}/{tuning.trials} trials, done")
             continue
@@ -231,7 +244,7 @@ def run_tuning(
         # so that the samplers do not replay their first draws
         count = min(workers, tuning.trials - done)
         commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, count + 1)]
-        invocations = (grid.read_json(storage.with_suffix(".json")) or {}).get("invocations", [])
+        invocations = (grid.read_json(storage.with_suffix(".json")) or record or {}).get("invocations", [])
         started = {worker_bounds(worker) for invocation in invocations for worker in invocation["workers"]}
         _require(
             started <= {tuning.bounds},
@@ -287,6 +300,72 @@ def stop(processes: list[subprocess.Popen], grace: float = 30.0) -> None:
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
+
+
+def committed_record(tuning: Tuning, variant: Variant, env: str, records_dir: Path = RECORDS) -> dict[str, Any] | None:
+    path = records_dir / tuning.name / f"{pair_id(variant, env)}.json"
+    return records.read_record(path, SCHEMA) if path.is_file() else None
+
+
+def restore_study(tuning: Tuning, variant: Variant, env: str, logs: Path, record: dict[str, Any]) -> None:
+    """Rebuild a (variant, env) study whose journal is gone (a fresh checkout, another machine) from its committed
+    record, so that running the tuning again resumes it rather than starting over and then overwriting the record:
+    every trial with its parameters, intermediate values, value, state and duration (a trial that was running is
+    failed, as its heartbeat would have had it), in number order, and the invocations beside the journal.
+
+    Optuna needs each parameter's distribution, which a record does not keep: the sampler, replayed on the recorded
+    values under the record's bounds, gives them (``StudyError`` if it no longer draws those values: the study
+    would mix two search spaces)."""
+    import datetime
+
+    import gymnasium as gym
+    import optuna
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+    from stable_baselines3.common.preprocessing import get_action_dim
+
+    from sb3_pgx.samplers import SearchBound, trial_distributions
+    from sb3_pgx.zoo import register_algorithms
+
+    register_algorithms()
+    where = f"record of {variant.label} on {env}"
+    # (the record's bounds: if the tuning file's differ, the resume refuses on the restored invocations)
+    bounds = {name: SearchBound.parse(text) for name, text in record.get("bounds", {}).items()}
+    probe = gym.make(env)
+    n_actions = get_action_dim(probe.action_space)  # (what our command line passes the sampler for any space)
+    probe.close()
+    storage = storage_path(logs, tuning, variant, env)
+    storage.parent.mkdir(parents=True, exist_ok=True)
+    journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+    study = optuna.create_study(study_name=study_name(tuning, variant, env), storage=journal, direction="maximize")
+    end = datetime.datetime.now()
+    for trial in sorted(record["trials"], key=lambda trial: trial["number"]):
+        params = trial["params"]
+        try:
+            distributions = trial_distributions(
+                HYPERPARAMS_SAMPLER[variant.algo], params, bounds, n_actions, params.get("n_envs", 1), {"her_kwargs": {}}
+            )
+        except ValueError as error:
+            raise StudyError(f"{where}: trial {trial['number']}: {error}") from None
+        state = optuna.trial.TrialState.FAIL if trial["state"] == "RUNNING" else optuna.trial.TrialState[trial["state"]]
+        seconds = trial.get("seconds") or 0.0
+        study.add_trial(
+            optuna.trial.FrozenTrial(
+                number=trial["number"],
+                state=state,
+                value=None if state == optuna.trial.TrialState.FAIL else trial["value"],
+                values=None,
+                datetime_start=end - datetime.timedelta(seconds=seconds),
+                datetime_complete=end,
+                params=params,
+                distributions=distributions,
+                user_attrs={},
+                system_attrs={},
+                intermediate_values={int(step): value for step, value in trial["intermediate"]},
+                trial_id=trial["number"],
+            )
+        )
+    grid.write_json(storage.with_suffix(".json"), {"invocations": record.get("invocations", [])})
+    print(f"{variant.label} {env}: journal rebuilt from its record ({progress(tuning, variant, env, logs)})")
 
 
 def worker_bounds(command: list[str]) -> tuple[tuple[str, str], ...]:
@@ -363,12 +442,8 @@ def collect(tuning: Tuning, logs: Path = LOGS, records_dir: Path = RECORDS) -> l
 
 
 def load_records(tuning: Tuning, records_dir: Path = RECORDS) -> list[dict[str, Any]]:
-    loaded = []
-    for variant, env in tuning.pairs():
-        path = records_dir / tuning.name / f"{pair_id(variant, env)}.json"
-        if path.is_file():
-            loaded.append(records.read_record(path, SCHEMA))
-    return loaded
+    loaded = [committed_record(tuning, variant, env, records_dir) for variant, env in tuning.pairs()]
+    return [record for record in loaded if record is not None]
 
 
 # ---------------------------------------------------------------------------------------------------------- report

@@ -15,6 +15,7 @@ over them, so NPG's range is TRPO's times that count.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -356,6 +357,34 @@ def check_bounds(
         raise SearchBoundError(
             f"--bound {unknown[0]}: the sampler draws no such parameter (it draws {', '.join(sorted(drawn))})"
         )
+
+
+def trial_distributions(
+    sample: Callable[..., Params],
+    params: Mapping[str, Any],
+    bounds: Mapping[str, SearchBound],
+    n_actions: int,
+    n_envs: int,
+    additional_args: dict,
+) -> dict[str, optuna.distributions.BaseDistribution]:
+    """The distributions ``sample`` (with ``bounds``) draws a trial's ``params`` from, found by replaying the sampler
+    on those values: what Optuna needs to take back a trial known only by its parameters (a journal rebuilt from a
+    record). ``ValueError`` if the sampler draws other parameters or a value lies outside its range today, since a
+    study would then mix two search spaces."""
+    fixed = optuna.trial.FixedTrial(dict(params))
+    try:
+        with warnings.catch_warnings():  # (FixedTrial's out-of-range warning: the check below says it once, as an error)
+            warnings.simplefilter("ignore")
+            bounded_sampler(sample, bounds)(fixed, n_actions, n_envs, additional_args)
+    except ValueError as error:  # (FixedTrial's "suggested parameter not in params", or a bound's own error)
+        raise ValueError(f"the sampler no longer draws these parameters: {error}") from None
+    distributions = fixed.distributions
+    if extra := sorted(set(params) - set(distributions)):
+        raise ValueError(f"the sampler no longer draws {', '.join(extra)}")
+    for name, distribution in distributions.items():
+        if not distribution._contains(distribution.to_internal_repr(params[name])):
+            raise ValueError(f"{name}={params[name]!r} lies outside the sampler's {distribution}")
+    return distributions
 
 
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)

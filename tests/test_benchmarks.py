@@ -16,7 +16,7 @@ from types import ModuleType
 import pytest
 import yaml
 
-from sb3_pgx.samplers import SAMPLERS
+from sb3_pgx.samplers import SAMPLERS, SearchBound, bounded_sampler, zoo_sampler
 from tests.zoo import zoo_model
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
@@ -1052,6 +1052,57 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
     with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):
         tune.load_tuning("bad", tmp_path / "tunings")
+
+
+def test_a_tuning_whose_journal_is_gone_resumes_from_its_record(tmp_path: Path, capsys) -> None:
+    """On a fresh checkout (records committed, no journal) the tuning rebuilds each study from its record and goes on
+    where it stopped: the recorded trials keep their numbers, parameters, values and intermediate values, the one
+    that was running counts as failed, and the workers fill only what is left. A record whose values the sampler no
+    longer draws is refused, naming the trial."""
+    import optuna
+
+    tune, study, records = benchmark_module("tune"), benchmark_module("study"), benchmark_module("records")
+    write_tuning(tmp_path / "tunings", "t", TUNING)
+    tuning = tune.load_tuning("t", tmp_path / "tunings")
+    logs, records_dir = tmp_path / "logs", tmp_path / "records"
+    [(variant, env), _] = tuning.pairs()
+    storage = tune.storage_path(logs, tuning, variant, env)
+    storage.parent.mkdir(parents=True)
+    journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+    trials = optuna.create_study(study_name=tune.study_name(tuning, variant, env), storage=journal, direction="maximize")
+    sample = bounded_sampler(zoo_sampler("vpg"), {"n_steps_pow": SearchBound.parse("5:6")})
+    first = trials.ask()
+    sample(first, 0, 1, {})
+    first.report(7.0, 1)
+    trials.tell(first, 9.0)
+    sample(trials.ask(), 0, 1, {})  # (left running: its worker was killed)
+    tune.note_invocation(storage.with_suffix(".json"), [[sys.executable, "-m", "sb3_pgx", "--bound=n_steps_pow=5:6"]])
+    [path] = [p for p in tune.collect(tuning, logs, records_dir) if p.name.startswith("vpg")]
+    before = json.loads(path.read_text())
+    shutil.rmtree(logs)
+
+    assert tune.run_tuning(tuning, logs, labels=["vpg"], dry_run=True, records_dir=records_dir) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0] == "vpg CartPole-v1: its journal would be rebuilt from its record"
+    assert len(printed) == 2 and "--seed 1001 " in printed[1] and not logs.exists()  # one trial left, one worker
+
+    assert tune.run_tuning(tuning, logs, labels=["vpg"], records_dir=records_dir) == 0
+    assert "journal rebuilt from its record" in capsys.readouterr().out
+    after = tune.build_record(tuning, variant, env, logs)
+    assert [t["state"] for t in after["trials"]] == ["COMPLETE", "FAIL", "COMPLETE"]
+    kept = ("number", "value", "params", "intermediate", "seconds")
+    assert {k: after["trials"][0][k] for k in kept} == {k: before["trials"][0][k] for k in kept}
+    assert after["trials"][1]["params"] == before["trials"][1]["params"]
+    assert after["invocations"][0] == before["invocations"][0] and len(after["invocations"]) == 2
+    # the rebuilt distributions are the bounded sampler's: the new trial joined the same search space
+    resumed = tune.open_study(tune.storage_path(logs, tuning, variant, env), tune.study_name(tuning, variant, env))
+    assert {t.distributions["n_steps_pow"] for t in resumed.trials} == {optuna.distributions.IntDistribution(5, 6)}
+
+    before["trials"][0]["params"]["n_steps_pow"] = 9  # outside the bounds
+    records.write_record(path, before)
+    shutil.rmtree(logs)
+    with pytest.raises(study.StudyError, match=r"trial 0: n_steps_pow=9 lies outside the sampler's IntDistribution"):
+        tune.run_tuning(tuning, logs, labels=["vpg"], records_dir=records_dir)
 
 
 def test_tuned_values_read_back_as_rl_zoo3_reads_a_hyperparameter_file() -> None:
