@@ -7,6 +7,7 @@ A tuning file gives every variant the same trial budget, so that the tuned entri
     variants:                 # label -> zoo algorithm, optional hyperparameter file and overrides (as in a study)
       ppo: {algo: ppo}
       ppg: {algo: ppg}
+      ppg_capped: {algo: ppg, bounds: {n_epochs: "1,5"}}   # a variant's own bounds add to (or replace) the file's
     envs: [MinAtar/Breakout-v1]
     trials: 24                # per variant and env: trials that ran to the end or were pruned
     budget: 500000            # steps per trial
@@ -87,6 +88,14 @@ class Tuning:
     workers: int = 2
     heartbeat: int = 60
     bounds: tuple[tuple[str, str], ...] = ()  # (parameter, "LOW:HIGH" or "A,B,..."), given to every worker
+    variant_bounds: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = ()  # (label, its own bounds)
+
+    def bounds_of(self, variant: Variant) -> tuple[tuple[str, str], ...]:
+        """The bounds of ``variant``'s workers: the file's, then the variant's own (which replace a file's bound on the
+        same parameter)."""
+        merged = dict(self.bounds)
+        merged.update(dict(self.variant_bounds).get(variant.label, ()))
+        return tuple(merged.items())
 
     def pairs(self) -> list[tuple[Variant, str]]:
         return [(variant, env) for variant in self.variants for env in variant.runs_on(self.envs)]
@@ -118,36 +127,47 @@ def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
         _require(key in data, where, f"{key!r} is required")
     _require(isinstance(data["variants"], dict) and data["variants"], where, "'variants' maps labels to variants")
     _require(_distinct(data["envs"], str), where, "'envs' is a list of distinct env ids")
+    own_bounds = {
+        str(label): _bounds(spec.pop("bounds", None), where, f"variant {label!r}: bounds")
+        for label, spec in data["variants"].items()
+        if isinstance(spec, dict)
+    }
     variants = tuple(_variant(str(label), spec, where, data["envs"]) for label, spec in data["variants"].items())
     for key in ("trials", "budget", "evaluations", "eval_episodes", "workers", "heartbeat"):
         value = data.get(key, 1)
         _require(_is_int(value) and value > 0, where, f"{key!r} is a positive integer, got {value!r}")
     for key, allowed in (("sampler", SAMPLERS), ("pruner", PRUNERS)):
         _require(data.get(key, allowed[0]) in allowed, where, f"{key!r} is one of {list(allowed)}, got {data.get(key)!r}")
-    bounds = data.get("bounds") or {}
-    _require(isinstance(bounds, dict), where, '\'bounds\' maps sampled parameters to "LOW:HIGH" or "A,B,..."')
-    from sb3_pgx.samplers import SearchBound  # (imports rl-zoo3: only for a tuning file)
-
-    for parameter, text in bounds.items():
-        _require(
-            isinstance(text, str),
-            where,
-            f'bounds: {parameter}: a quoted string "LOW:HIGH" or "A,B,..." (YAML reads 5:10 unquoted as a number), '
-            f"got {text!r}",
-        )
-        try:
-            SearchBound.parse(str(text))
-        except ValueError as error:
-            raise StudyError(f"{where}: bounds: {parameter}: {error}") from None
     return Tuning(
         name=name,
-        bounds=tuple((str(parameter), str(text)) for parameter, text in bounds.items()),
+        bounds=_bounds(data.get("bounds"), where, "bounds"),
+        variant_bounds=tuple((label, bounds) for label, bounds in own_bounds.items() if bounds),
         title=str(data["title"]),
         variants=variants,
         envs=tuple(data["envs"]),
         **{key: data[key] for key in ("trials", "budget", "evaluations", "eval_episodes")},
         **{key: data[key] for key in ("sampler", "pruner", "workers", "heartbeat") if key in data},
     )
+
+
+def _bounds(data: Any, where: str, key: str) -> tuple[tuple[str, str], ...]:
+    """A ``bounds`` mapping (the file's or a variant's), checked: parameter -> "LOW:HIGH" or "A,B,..."."""
+    data = data or {}
+    _require(isinstance(data, dict), where, f'{key!r} maps sampled parameters to "LOW:HIGH" or "A,B,..."')
+    from sb3_pgx.samplers import SearchBound  # (imports rl-zoo3: only for a tuning file)
+
+    for parameter, text in data.items():
+        _require(
+            isinstance(text, str),
+            where,
+            f'{key}: {parameter}: a quoted string "LOW:HIGH" or "A,B,..." (YAML reads 5:10 unquoted as a number), '
+            f"got {text!r}",
+        )
+        try:
+            SearchBound.parse(str(text))
+        except ValueError as error:
+            raise StudyError(f"{where}: {key}: {parameter}: {error}") from None
+    return tuple((str(parameter), str(text)) for parameter, text in data.items())
 
 
 def tuning_names(folder: Path = TUNINGS) -> list[str]:
@@ -172,7 +192,7 @@ def worker_command(tuning: Tuning, variant: Variant, env: str, logs: Path, worke
     command += ["--sampler", tuning.sampler, "--pruner", tuning.pruner, "-n", str(tuning.budget)]
     command += ["--n-evaluations", str(tuning.evaluations), "--eval-episodes", str(tuning.eval_episodes)]
     command += ["--heartbeat-interval", str(tuning.heartbeat), "--seed", str(seed), "--num-threads", "1"]
-    command += [f"--bound={parameter}={text}" for parameter, text in tuning.bounds]
+    command += [f"--bound={parameter}={text}" for parameter, text in tuning.bounds_of(variant)]
     command += ["--no-optim-plots", "-f", str(storage.with_suffix("") / f"worker{worker}")]
     if variant.hyperparams:
         command += ["--conf-file", str(REPO / variant.hyperparams)]
@@ -247,10 +267,10 @@ def run_tuning(
         invocations = (grid.read_json(storage.with_suffix(".json")) or record or {}).get("invocations", [])
         started = {worker_bounds(worker) for invocation in invocations for worker in invocation["workers"]}
         _require(
-            started <= {tuning.bounds},
+            started <= {tuning.bounds_of(variant)},
             f"tuning {tuning.name!r}",
             f"{variant.label} on {env} was started with other bounds ({sorted(started)}) than the file's "
-            f"{list(tuning.bounds)}: Optuna would mix the two spaces (restore them, or tune under another name)",
+            f"{list(tuning.bounds_of(variant))}: Optuna would mix the two spaces (restore them, or tune under another name)",
         )
         if dry_run:
             print("\n".join(" ".join(command) for command in commands))
@@ -422,7 +442,7 @@ def build_record(tuning: Tuning, variant: Variant, env: str, logs: Path) -> dict
             "eval_episodes": tuning.eval_episodes,
             "sampler": tuning.sampler,
             "pruner": tuning.pruner,
-            "bounds": dict(tuning.bounds),
+            "bounds": dict(tuning.bounds_of(variant)),
             "invocations": invocations,
             "trials": trials,
         }
@@ -534,6 +554,10 @@ def workers_of(record: dict[str, Any]) -> str:
     return " + ".join(map(str, counts)) if counts else "—"
 
 
+def bounds_text(bounds: tuple[tuple[str, str], ...]) -> str:
+    return ", ".join(f"`{parameter}` in `{text}`" for parameter, text in bounds)
+
+
 def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> list[str]:
     lines = [f"# {tuning.title}", ""]
     lines.append(
@@ -544,10 +568,9 @@ def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> l
         f"mean return), rl-zoo3's `{tuning.sampler}` sampler and `{tuning.pruner}` pruner, the workers of each start on "
         "one journal file. The searched spaces are the samplers' of `sb3_pgx.samplers` (rl-zoo3's for its own "
         "algorithms)"
-        + (
-            ", with " + ", ".join(f"`{parameter}` in `{text}`" for parameter, text in tuning.bounds) + " (`--bound`)."
-            if tuning.bounds
-            else "."
+        + (", with " + bounds_text(tuning.bounds) + " (`--bound`)." if tuning.bounds else ".")
+        + "".join(
+            f" Variant `{label}` also bounds {bounds_text(bounds)}." for label, bounds in tuning.variant_bounds if bounds
         )
     )
     header = (

@@ -932,7 +932,10 @@ def training_processes(marker: str) -> list[int]:
 
 TUNING = {
     "title": "VPG and NPG on CartPole-v1",
-    "variants": {"vpg": {"algo": "vpg", "overrides": {"n_envs": 1}}, "npg": {"algo": "npg", "overrides": {"n_envs": 1}}},
+    "variants": {
+        "vpg": {"algo": "vpg", "overrides": {"n_envs": 1}},
+        "npg": {"algo": "npg", "overrides": {"n_envs": 1}, "bounds": {"n_critic_updates": "5:6"}},
+    },
     "envs": ["CartPole-v1"],
     **{"trials": 2, "budget": 256, "evaluations": 1, "eval_episodes": 2, "sampler": "random", "pruner": "none"},
     "bounds": {"n_steps_pow": "5:6"},
@@ -958,8 +961,10 @@ def test_a_tunings_workers_fill_every_variants_study_to_the_same_count_and_resum
         trials = tune.open_study(tune.storage_path(logs, tuning, variant, env), tune.study_name(tuning, variant, env)).trials
         # (two workers finishing together may both have started one more trial)
         assert 2 <= sum(t.state.name == "COMPLETE" for t in trials) == len(trials) <= 3
-        # the file's bounds reach every worker's sampler
+        # the file's bounds reach every worker's sampler, a variant's own bounds its own workers only
         assert {t.distributions["n_steps_pow"] for t in trials} == {optuna.distributions.IntDistribution(5, 6)}
+        if variant.label == "npg":
+            assert {t.distributions["n_critic_updates"] for t in trials} == {optuna.distributions.IntDistribution(5, 6)}
     started = (logs / "t" / "vpg_CartPole-v1.json").read_text()
     assert tune.run_tuning(tuning, logs) == 0  # resumed: nothing left to run, no worker started
     assert (logs / "t" / "vpg_CartPole-v1.json").read_text() == started
@@ -991,7 +996,8 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
             else:
                 trials.tell(trial, state=states[value])
         conf = BENCHMARKS.parent / "hyperparams" / "vpg.yml"
-        worker = [sys.executable, "-m", "sb3_pgx", "--conf-file", str(conf), "--bound=n_steps_pow=5:6"]
+        bounds = [f"--bound={parameter}={text}" for parameter, text in tuning.bounds_of(variant)]
+        worker = [sys.executable, "-m", "sb3_pgx", "--conf-file", str(conf), *bounds]
         tune.note_invocation(storage.with_suffix(".json"), [worker])
 
     # resuming: vpg has its 2 counted trials (the failed one does not count), npg 1 of 2: one worker, a new seed
@@ -1000,7 +1006,7 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     assert printed[0] == "vpg CartPole-v1: 3/2 trials, done"
     assert len(printed) == 2 and "--algo npg" in printed[1] and "--seed 1001 " in printed[1]
     assert " -optimize " in printed[1] and "--max-total-trials 2 " in printed[1] and "--hyperparams n_envs:1" in printed[1]
-    assert " --bound=n_steps_pow=5:6 " in printed[1]
+    assert " --bound=n_steps_pow=5:6 --bound=n_critic_updates=5:6 " in printed[1]
     with pytest.raises(study.StudyError, match=r"no variants \['nope'\]"):
         tune.run_tuning(tuning, logs, labels=["nope"], dry_run=True)
     # a resume with other bounds would mix two search spaces in one study
@@ -1027,7 +1033,8 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     # trials, complete, pruned, failed, extra, best, median, hours, workers
     assert "| vpg | 2 | 1 | 1 | 1 | 1 | 20 | 20 |" in report and report.count("| 1 |\n") == 2
     assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 0 | 50 | 50 |" in report
-    assert "with `n_steps_pow` in `5:6` (`--bound`)." in report
+    assert "with `n_steps_pow` in `5:6` (`--bound`). Variant `npg` also bounds `n_critic_updates` in `5:6`." in report
+    assert json.loads(written[1].read_text())["bounds"] == {"n_steps_pow": "5:6", "n_critic_updates": "5:6"}
     keywords = SAMPLERS["vpg"][1](best["params"])
     entry = yaml.safe_load(report.split("Best trial of `vpg` (vpg, value 20):")[1].split("```")[1].removeprefix("yaml"))
     assert entry["CartPole-v1"]["n_steps"] == keywords["n_steps"]
@@ -1048,6 +1055,9 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "bounds": {"n_steps_pow": 310}})  # YAML's reading of 5:10
     with pytest.raises(study.StudyError, match=r"bounds: n_steps_pow: a quoted string"):
+        tune.load_tuning("bad", tmp_path / "tunings")
+    write_tuning(tmp_path / "tunings", "bad", {**TUNING, "variants": {"vpg": {"algo": "vpg", "bounds": {"n_steps_pow": 6}}}})
+    with pytest.raises(study.StudyError, match=r"variant 'vpg': bounds: n_steps_pow: a quoted string"):
         tune.load_tuning("bad", tmp_path / "tunings")
     write_tuning(tmp_path / "tunings", "bad", {**TUNING, "trials": 0})
     with pytest.raises(study.StudyError, match="'trials' is a positive integer, got 0"):

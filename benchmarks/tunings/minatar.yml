@@ -6,10 +6,20 @@
 # (batch_size_pow 5-10, the range rl-zoo3's PPO sampler describes; it draws from 4): at 4 or 8 samples with 20 epochs a
 # trial of 500k steps takes 1.5-2.5 hours on one core (55 steps per second measured at 4 samples and 20 epochs,
 # against 4,000 at the bundled entry's 256 and 4), which would spend the whole budget on a few trials.
+#
+# ppg_capped searches PPG's space with its cost per step bounded: at most 5 policy epochs (the PPO trials' best had 5),
+# 4 value epochs and 6 auxiliary epochs (the paper's E_aux), minibatches of at least 128 samples and auxiliary
+# minibatches of at least 256. In the unbounded space the best PPG trials ran 20 policy epochs on minibatches of 32 to
+# 256 samples and took 14 to 23 times as long as PPO's best trial (2,066 and 3,281 s against 145 s for 500k steps): a
+# 3M-step run of such an entry takes over 3 hours on one core. Its best trial gives the bundled PPG entries.
 title: PPO and PPG on MinAtar Breakout-v1 at equal trial budgets
 variants:
   ppo: {algo: ppo}
   ppg: {algo: ppg}
+  ppg_capped:
+    algo: ppg
+    bounds: {n_epochs: "1,5", n_value_epochs: "1,2,4", n_aux_epochs: "2,4,6", batch_size_pow: "7:10",
+             aux_batch_size_pow: "8:11"}
 envs: [MinAtar/Breakout-v1]
 trials: 20
 budget: 500000
