@@ -255,6 +255,31 @@ def test_value_epochs_only_move_value_network_in_dual_arch():
     assert changed and all(k.startswith(("value_net", "mlp_extractor.value_net")) for k in changed), changed
 
 
+@pytest.mark.parametrize(("n_epochs", "n_value_epochs"), [(3, 1), (1, 3)])
+def test_an_epoch_that_trains_one_loss_runs_only_its_network(monkeypatch, n_epochs, n_value_epochs):
+    """Past E_V only the policy network runs, past E_pi only the value network, and the updates are those of running
+    both (the other network's output adds nothing to the gradient)."""
+
+    def trained(evaluate_both: bool) -> tuple[PPG, dict[str, int]]:
+        model = PPG("MlpPolicy", cartpole(seed=5), n_epochs=n_epochs, n_value_epochs=n_value_epochs, n_aux_epochs=0,
+                    arch="dual", seed=5, **SMALL)  # fmt: skip
+        if evaluate_both:
+            monkeypatch.setattr(model, "_evaluate", lambda data, policy, value: PPG._evaluate(model, data, True, True))
+        model.learn(128)  # (one rollout: the counts below are of its training)
+        calls = {"policy": 0, "value": 0}
+        for name, net in (("policy", model.policy.action_net), ("value", model.policy.value_net)):
+            net.register_forward_hook(lambda *_, name=name: calls.__setitem__(name, calls[name] + 1))
+        model.train()
+        return model, calls
+
+    lean, calls = trained(evaluate_both=False)
+    both, both_calls = trained(evaluate_both=True)
+    minibatches = 128 // SMALL["batch_size"]
+    assert calls == {"policy": n_epochs * minibatches, "value": n_value_epochs * minibatches}
+    assert both_calls == {"policy": 3 * minibatches, "value": 3 * minibatches}
+    assert _same_parameters(lean, both)
+
+
 def test_aux_buffer_keeps_image_dtype():
     env = make_vec_env(lambda: ToyEnv(ACTION_SPACES["discrete"], "image"), n_envs=2)
     model = PPG("CnnPolicy", env, n_policy_iterations=2, n_aux_epochs=1, **SMALL)

@@ -301,10 +301,10 @@ class PPG(PgxAlgorithmMixin, PPO):
             train_policy = train_policy and epoch < self.n_epochs
             train_value = epoch < self.n_value_epochs
             for rollout_data in self.rollout_buffer.get(self.batch_size):
-                actions = policy_actions(rollout_data.actions, self.action_space)
-                values, log_prob, entropy = self.policy.evaluate_actions(rollout_data.observations, actions)
+                values, log_prob, entropy = self._evaluate(rollout_data, train_policy, train_value)
                 loss = th.zeros((), device=self.device)
                 if train_policy:
+                    assert log_prob is not None
                     policy_loss, approx_kl_div = self._policy_loss(rollout_data, log_prob, entropy, clip_range, stats)
                     if self.target_kl is not None and approx_kl_div > 1.5 * self.target_kl:
                         # PPO's early stopping, applied to the policy epochs only
@@ -316,6 +316,7 @@ class PPG(PgxAlgorithmMixin, PPO):
                     else:
                         loss = loss + policy_loss
                 if train_value:
+                    assert values is not None
                     loss = loss + self.vf_coef * self._value_loss(rollout_data, values.flatten(), clip_range_vf, stats)
                 if loss.requires_grad:
                     self._optimizer_step(self.policy.optimizer, loss)
@@ -333,6 +334,20 @@ class PPG(PgxAlgorithmMixin, PPO):
         self.logger.record("train/clip_range", clip_range)
         if clip_range_vf is not None:
             self.logger.record("train/clip_range_vf", clip_range_vf)
+
+    def _evaluate(
+        self, rollout_data: RolloutBufferSamples, policy: bool, value: bool
+    ) -> tuple[th.Tensor | None, th.Tensor | None, th.Tensor | None]:
+        """Values, log-probabilities and entropy of a minibatch; only the values or only the policy's terms when the
+        epoch trains one loss (past E_V, or past E_pi and after an early stop): the other network's forward pass
+        would add nothing to the gradient (with separate networks it is a whole second network)."""
+        if not policy:
+            return self.policy.predict_values(rollout_data.observations), None, None
+        actions = policy_actions(rollout_data.actions, self.action_space)
+        if value:
+            return self.policy.evaluate_actions(rollout_data.observations, actions)
+        distribution = self.policy.get_distribution(rollout_data.observations)
+        return None, distribution.log_prob(actions), distribution.entropy()
 
     @property
     def _normalize_per_minibatch(self) -> bool:
