@@ -238,7 +238,7 @@ def run_tuning(
 ) -> int:
     """Run or resume each (variant, env) study of the tuning with ``workers`` processes; 0 if all reached their
     trial count. A study with a committed record but no journal (a fresh checkout) is first rebuilt from its record
-    (:func:`restore_study`)."""
+    (:func:`restored_trials`)."""
     workers = workers or tuning.workers
     if workers > grid.usable_cpus():
         raise StudyError(f"--workers {workers}: more than the {grid.usable_cpus()} CPUs (CPU times would measure the load)")
@@ -249,29 +249,27 @@ def run_tuning(
         if labels and variant.label not in labels:
             continue
         storage = storage_path(logs, tuning, variant, env)
-        record = None if storage.is_file() else committed_record(tuning, variant, env, records_dir)
-        if record is not None and dry_run:
-            print(f"{variant.label} {env}: its journal would be rebuilt from its record")
-            done = sum(trial["state"] in COUNTED for trial in record["trials"])
+        study = open_study(storage, study_name(tuning, variant, env))
+        record = committed_record(tuning, variant, env, records_dir) if study is None else None
+        invocations = (record or grid.read_json(storage.with_suffix(".json")) or {}).get("invocations", [])
+        if record is not None:
+            check_bounds_unchanged(tuning, variant, env, invocations)  # (before the replay, which uses the file's)
+            trials = restored_trials(tuning, variant, env, record)  # (a dry run checks that the record replays too)
+            if dry_run:
+                print(f"{variant.label} {env}: its journal would be rebuilt from its record")
+            else:
+                write_restored_study(tuning, variant, env, logs, trials, invocations)
+            done = sum(trial.state.name in COUNTED for trial in trials)
         else:
-            if record is not None:
-                restore_study(tuning, variant, env, logs, record)
-            done = counted_trials(open_study(storage, study_name(tuning, variant, env)))
+            done = counted_trials(study)
         if done >= tuning.trials:
             print(f"{variant.label} {env}: {done}/{tuning.trials} trials, done")
             continue
         # no more workers than trials left (each starts a trial once it has counted too few); new seeds on a resume,
         # so that the samplers do not replay their first draws
+        check_bounds_unchanged(tuning, variant, env, invocations)
         count = min(workers, tuning.trials - done)
         commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, count + 1)]
-        invocations = (grid.read_json(storage.with_suffix(".json")) or record or {}).get("invocations", [])
-        started = {worker_bounds(worker) for invocation in invocations for worker in invocation["workers"]}
-        _require(
-            started <= {tuning.bounds_of(variant)},
-            f"tuning {tuning.name!r}",
-            f"{variant.label} on {env} was started with other bounds ({sorted(started)}) than the file's "
-            f"{list(tuning.bounds_of(variant))}: Optuna would mix the two spaces (restore them, or tune under another name)",
-        )
         if dry_run:
             print("\n".join(" ".join(command) for command in commands))
             continue
@@ -327,15 +325,27 @@ def committed_record(tuning: Tuning, variant: Variant, env: str, records_dir: Pa
     return records.read_record(path, SCHEMA) if path.is_file() else None
 
 
-def restore_study(tuning: Tuning, variant: Variant, env: str, logs: Path, record: dict[str, Any]) -> None:
-    """Rebuild a (variant, env) study whose journal is gone (a fresh checkout, another machine) from its committed
-    record, so that running the tuning again resumes it rather than starting over and then overwriting the record:
-    every trial with its parameters, intermediate values, value, state and duration (a trial that was running is
-    failed, as its heartbeat would have had it), in number order, and the invocations beside the journal.
+def check_bounds_unchanged(tuning: Tuning, variant: Variant, env: str, invocations: list[dict[str, Any]]) -> None:
+    """Refuse to resume a study whose recorded workers ran with other bounds than the tuning file gives now."""
+    now = dict(tuning.bounds_of(variant))
+    started = [dict(worker_bounds(worker)) for invocation in invocations for worker in invocation.get("workers", [])]
+    if other := [bounds for bounds in started if bounds != now]:
+        raise StudyError(
+            f"tuning {tuning.name!r}: {variant.label} on {env} was started with other bounds ({other[0]}) than the "
+            f"file's {now}: Optuna would mix the two spaces (restore them, or tune under another name)"
+        )
+
+
+def restored_trials(tuning: Tuning, variant: Variant, env: str, record: dict[str, Any]) -> list[Any]:
+    """The trials of a (variant, env) study's record as Optuna trials, to rebuild a study whose journal is gone (a
+    fresh checkout, another machine): each with its number, parameters, intermediate values, value, state and
+    duration; a trial that was running is failed, as its heartbeat would have had it.
 
     Optuna needs each parameter's distribution, which a record does not keep: the sampler, replayed on the recorded
-    values under the record's bounds, gives them (``StudyError`` if it no longer draws those values: the study
-    would mix two search spaces)."""
+    values under the tuning's bounds (checked against the recorded workers' first), gives them and the trial's user
+    attributes. ``StudyError`` if it no longer draws those values (the study would mix two search spaces), or if the
+    record is of another algorithm or has gaps in its trial numbers. The action dimension the sampler is told is the
+    env's as made without the entry's ``env_kwargs`` (only NPG's ``target_kl`` range depends on it)."""
     import datetime
 
     import gymnasium as gym
@@ -343,32 +353,35 @@ def restore_study(tuning: Tuning, variant: Variant, env: str, logs: Path, record
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
     from stable_baselines3.common.preprocessing import get_action_dim
 
-    from sb3_pgx.samplers import SearchBound, trial_distributions
+    from sb3_pgx.samplers import SearchBound, replay_trial
     from sb3_pgx.zoo import register_algorithms
 
     register_algorithms()
     where = f"record of {variant.label} on {env}"
-    # (the record's bounds: if the tuning file's differ, the resume refuses on the restored invocations)
-    bounds = {name: SearchBound.parse(text) for name, text in record.get("bounds", {}).items()}
+    _require(record["algo"] == variant.algo, where, f"of algorithm {record['algo']!r}, the tuning's is {variant.algo!r}")
+    numbers = sorted(trial["number"] for trial in record["trials"])
+    _require(numbers == list(range(len(numbers))), where, f"trial numbers {numbers} are not 0 to {len(numbers) - 1}")
+    bounds = {name: SearchBound.parse(text) for name, text in tuning.bounds_of(variant)}
     probe = gym.make(env)
-    n_actions = get_action_dim(probe.action_space)  # (what our command line passes the sampler for any space)
+    space = probe.action_space
+    # (as the zoo and our command line tell the sampler: a Box's first dimension, SB3's action dimension otherwise)
+    n_actions = space.shape[0] if isinstance(space, gym.spaces.Box) else get_action_dim(space)
     probe.close()
-    storage = storage_path(logs, tuning, variant, env)
-    storage.parent.mkdir(parents=True, exist_ok=True)
-    journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
-    study = optuna.create_study(study_name=study_name(tuning, variant, env), storage=journal, direction="maximize")
     end = datetime.datetime.now()
+    trials = []
     for trial in sorted(record["trials"], key=lambda trial: trial["number"]):
         params = trial["params"]
+        # rl-zoo3's HER sampler draws goal_selection_strategy only when the entry's replay buffer is HER's
+        extra = {"using_her_replay_buffer": "goal_selection_strategy" in params, "her_kwargs": {}}
         try:
-            distributions = trial_distributions(
-                HYPERPARAMS_SAMPLER[variant.algo], params, bounds, n_actions, params.get("n_envs", 1), {"her_kwargs": {}}
+            distributions, user_attrs = replay_trial(
+                HYPERPARAMS_SAMPLER[variant.algo], params, bounds, n_actions, params.get("n_envs", 1), extra
             )
         except ValueError as error:
             raise StudyError(f"{where}: trial {trial['number']}: {error}") from None
         state = optuna.trial.TrialState.FAIL if trial["state"] == "RUNNING" else optuna.trial.TrialState[trial["state"]]
         seconds = trial.get("seconds") or 0.0
-        study.add_trial(
+        trials.append(
             optuna.trial.FrozenTrial(
                 number=trial["number"],
                 state=state,
@@ -378,13 +391,35 @@ def restore_study(tuning: Tuning, variant: Variant, env: str, logs: Path, record
                 datetime_complete=end,
                 params=params,
                 distributions=distributions,
-                user_attrs={},
+                user_attrs=user_attrs,
                 system_attrs={},
                 intermediate_values={int(step): value for step, value in trial["intermediate"]},
                 trial_id=trial["number"],
             )
         )
-    grid.write_json(storage.with_suffix(".json"), {"invocations": record.get("invocations", [])})
+    return trials
+
+
+def write_restored_study(
+    tuning: Tuning, variant: Variant, env: str, logs: Path, trials: list[Any], invocations: list[dict[str, Any]]
+) -> None:
+    """Write the journal of ``trials`` (and the invocations beside it) whole or not at all: into a temporary file
+    renamed over the journal's path, so that an error or Ctrl-C midway never leaves a part of the study for the next
+    run to take for the whole."""
+    import optuna
+
+    storage = storage_path(logs, tuning, variant, env)
+    storage.parent.mkdir(parents=True, exist_ok=True)
+    partial = storage.with_name(f"{storage.name}.rebuilding")
+    partial.unlink(missing_ok=True)
+    try:
+        journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(partial)))
+        study = optuna.create_study(study_name=study_name(tuning, variant, env), storage=journal, direction="maximize")
+        study.add_trials(trials)
+        grid.write_json(storage.with_suffix(".json"), {"invocations": invocations})
+        os.replace(partial, storage)
+    finally:
+        partial.unlink(missing_ok=True)
     print(f"{variant.label} {env}: journal rebuilt from its record ({progress(tuning, variant, env, logs)})")
 
 
@@ -570,7 +605,9 @@ def render(tuning: Tuning, tuning_records: list[dict[str, Any]], out: Path) -> l
         "algorithms)"
         + (", with " + bounds_text(tuning.bounds) + " (`--bound`)." if tuning.bounds else ".")
         + "".join(
-            f" Variant `{label}` also bounds {bounds_text(bounds)}." for label, bounds in tuning.variant_bounds if bounds
+            f" Variant `{label}` has bounds of its own (replacing the file's on the same parameter): {bounds_text(bounds)}."
+            for label, bounds in tuning.variant_bounds
+            if bounds
         )
     )
     header = (

@@ -359,18 +359,18 @@ def check_bounds(
         )
 
 
-def trial_distributions(
+def replay_trial(
     sample: Callable[..., Params],
     params: Mapping[str, Any],
     bounds: Mapping[str, SearchBound],
     n_actions: int,
     n_envs: int,
     additional_args: dict,
-) -> dict[str, optuna.distributions.BaseDistribution]:
-    """The distributions ``sample`` (with ``bounds``) draws a trial's ``params`` from, found by replaying the sampler
-    on those values: what Optuna needs to take back a trial known only by its parameters (a journal rebuilt from a
-    record). ``ValueError`` if the sampler draws other parameters or a value lies outside its range today, since a
-    study would then mix two search spaces."""
+) -> tuple[dict[str, optuna.distributions.BaseDistribution], dict[str, Any]]:
+    """The distributions ``sample`` (with ``bounds``) draws a trial's ``params`` from, and the user attributes it sets,
+    found by replaying the sampler on those values: what Optuna needs to take back a trial known only by its
+    parameters (a journal rebuilt from a record). ``ValueError`` if the sampler draws other parameters or a value lies
+    outside its range today, since a study would then mix two search spaces."""
     fixed = optuna.trial.FixedTrial(dict(params))
     try:
         with warnings.catch_warnings():  # (FixedTrial's out-of-range warning: the check below says it once, as an error)
@@ -384,7 +384,7 @@ def trial_distributions(
     for name, distribution in distributions.items():
         if not distribution._contains(distribution.to_internal_repr(params[name])):
             raise ValueError(f"{name}={params[name]!r} lies outside the sampler's {distribution}")
-    return distributions
+    return distributions, fixed.user_attrs
 
 
 #: zoo key -> (suggest raw parameters, convert raw parameters to keywords)

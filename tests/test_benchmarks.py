@@ -1033,7 +1033,8 @@ def test_a_tunings_records_rebuild_its_report(tmp_path: Path, capsys) -> None:
     # trials, complete, pruned, failed, extra, best, median, hours, workers
     assert "| vpg | 2 | 1 | 1 | 1 | 1 | 20 | 20 |" in report and report.count("| 1 |\n") == 2
     assert "| npg | 1 (unfinished) | 1 | 0 | 0 | 0 | 50 | 50 |" in report
-    assert "with `n_steps_pow` in `5:6` (`--bound`). Variant `npg` also bounds `n_critic_updates` in `5:6`." in report
+    assert "with `n_steps_pow` in `5:6` (`--bound`). Variant `npg` has bounds of its own" in report
+    assert "(replacing the file's on the same parameter): `n_critic_updates` in `5:6`." in report
     assert json.loads(written[1].read_text())["bounds"] == {"n_steps_pow": "5:6", "n_critic_updates": "5:6"}
     keywords = SAMPLERS["vpg"][1](best["params"])
     entry = yaml.safe_load(report.split("Best trial of `vpg` (vpg, value 20):")[1].split("```")[1].removeprefix("yaml"))
@@ -1089,6 +1090,7 @@ def test_a_tuning_whose_journal_is_gone_resumes_from_its_record(tmp_path: Path, 
     tune.note_invocation(storage.with_suffix(".json"), [[sys.executable, "-m", "sb3_pgx", "--bound=n_steps_pow=5:6"]])
     [path] = [p for p in tune.collect(tuning, logs, records_dir) if p.name.startswith("vpg")]
     before = json.loads(path.read_text())
+    originals = trials.trials
     shutil.rmtree(logs)
 
     assert tune.run_tuning(tuning, logs, labels=["vpg"], dry_run=True, records_dir=records_dir) == 0
@@ -1106,13 +1108,46 @@ def test_a_tuning_whose_journal_is_gone_resumes_from_its_record(tmp_path: Path, 
     assert after["invocations"][0] == before["invocations"][0] and len(after["invocations"]) == 2
     # the rebuilt distributions are the bounded sampler's: the new trial joined the same search space
     resumed = tune.open_study(tune.storage_path(logs, tuning, variant, env), tune.study_name(tuning, variant, env))
+    assert [t.distributions for t in resumed.trials[:2]] == [t.distributions for t in originals]
     assert {t.distributions["n_steps_pow"] for t in resumed.trials} == {optuna.distributions.IntDistribution(5, 6)}
 
-    before["trials"][0]["params"]["n_steps_pow"] = 9  # outside the bounds
+    before["trials"][1]["params"]["n_steps_pow"] = 9  # outside the bounds
     records.write_record(path, before)
     shutil.rmtree(logs)
-    with pytest.raises(study.StudyError, match=r"trial 0: n_steps_pow=9 lies outside the sampler's IntDistribution"):
-        tune.run_tuning(tuning, logs, labels=["vpg"], records_dir=records_dir)
+    for dry_run in (True, False, False):  # refused whole: no part of the study is left for the next run to resume
+        with pytest.raises(study.StudyError, match=r"trial 1: n_steps_pow=9 lies outside the sampler's IntDistribution"):
+            tune.run_tuning(tuning, logs, labels=["vpg"], dry_run=dry_run, records_dir=records_dir)
+        assert not storage.exists() and not list(logs.rglob("*.rebuilding"))
+
+
+def test_an_off_policy_tunings_record_replays_through_rl_zoo3s_sampler(tmp_path: Path) -> None:
+    """rl-zoo3's own off-policy samplers (which read the HER flag) replay a record to the distributions and user
+    attributes the trial had."""
+    import optuna
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
+
+    tune = benchmark_module("tune")
+    spec = {**TUNING, "variants": {"td3": {"algo": "td3"}}, "envs": ["Pendulum-v1"], "bounds": {"batch_size": "64,128"}}
+    write_tuning(tmp_path / "tunings", "t", spec)
+    tuning = tune.load_tuning("t", tmp_path / "tunings")
+    [(variant, env)] = tuning.pairs()
+    storage = tune.storage_path(tmp_path / "logs", tuning, variant, env)
+    storage.parent.mkdir(parents=True)
+    journal = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+    trials = optuna.create_study(study_name=tune.study_name(tuning, variant, env), storage=journal, direction="maximize")
+    sample = bounded_sampler(HYPERPARAMS_SAMPLER["td3"], {"batch_size": SearchBound.parse("64,128")})
+    trial = trials.ask()
+    sample(trial, 1, 1, {"using_her_replay_buffer": False, "her_kwargs": {}})
+    trials.tell(trial, -150.0)
+    [record] = [json.loads(path.read_text()) for path in tune.collect(tuning, tmp_path / "logs", tmp_path / "records")]
+    [restored] = tune.restored_trials(tuning, variant, env, record)
+    [original] = trials.trials
+    # (a record keeps records.SIGNIFICANT_DIGITS significant digits)
+    assert restored.distributions == original.distributions
+    assert restored.user_attrs == pytest.approx(original.user_attrs, rel=1e-7)
+    assert restored.params.keys() == original.params.keys() and restored.value == -150.0
+    for name, value in original.params.items():
+        assert restored.params[name] == (pytest.approx(value, rel=1e-7) if isinstance(value, float) else value), name
 
 
 def test_tuned_values_read_back_as_rl_zoo3_reads_a_hyperparameter_file() -> None:

@@ -11,7 +11,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from sb3_pgx import PPG
 from sb3_pgx.common.distributions import kl_divergence
 from sb3_pgx.common.natural import actor_parameters
-from sb3_pgx.ppg.policies import PPGPolicy
+from sb3_pgx.ppg.policies import ARCHITECTURES, PPGPolicy
 from tests.envs import ACTION_SPACES, ToyEnv
 
 SMALL = dict(n_steps=64, batch_size=32)
@@ -255,14 +255,16 @@ def test_value_epochs_only_move_value_network_in_dual_arch():
     assert changed and all(k.startswith(("value_net", "mlp_extractor.value_net")) for k in changed), changed
 
 
+@pytest.mark.parametrize("arch", ARCHITECTURES)
 @pytest.mark.parametrize(("n_epochs", "n_value_epochs"), [(3, 1), (1, 3)])
-def test_an_epoch_that_trains_one_loss_runs_only_its_network(monkeypatch, n_epochs, n_value_epochs):
-    """Past E_V only the policy network runs, past E_pi only the value network, and the updates are those of running
-    both (the other network's output adds nothing to the gradient)."""
+def test_an_epoch_that_trains_one_loss_runs_only_its_network(monkeypatch, arch, n_epochs, n_value_epochs):
+    """Past E_V only the policy's head runs, past E_pi only the value head, and the updates are those of running both
+    (the other output adds nothing to the gradient): in every layout, and with gSDE on a Box space and an early stop
+    of the policy epochs."""
 
-    def trained(evaluate_both: bool) -> tuple[PPG, dict[str, int]]:
-        model = PPG("MlpPolicy", cartpole(seed=5), n_epochs=n_epochs, n_value_epochs=n_value_epochs, n_aux_epochs=0,
-                    arch="dual", seed=5, **SMALL)  # fmt: skip
+    def trained(env, evaluate_both: bool, **kwargs) -> tuple[PPG, dict[str, int]]:
+        model = PPG("MlpPolicy", env, n_epochs=n_epochs, n_value_epochs=n_value_epochs, n_aux_epochs=0, arch=arch,
+                    seed=5, **SMALL, **kwargs)  # fmt: skip
         if evaluate_both:
             monkeypatch.setattr(model, "_evaluate", lambda data, policy, value: PPG._evaluate(model, data, True, True))
         model.learn(128)  # (one rollout: the counts below are of its training)
@@ -272,11 +274,16 @@ def test_an_epoch_that_trains_one_loss_runs_only_its_network(monkeypatch, n_epoc
         model.train()
         return model, calls
 
-    lean, calls = trained(evaluate_both=False)
-    both, both_calls = trained(evaluate_both=True)
+    lean, calls = trained(cartpole(seed=5), evaluate_both=False)
+    both, both_calls = trained(cartpole(seed=5), evaluate_both=True)
     minibatches = 128 // SMALL["batch_size"]
     assert calls == {"policy": n_epochs * minibatches, "value": n_value_epochs * minibatches}
     assert both_calls == {"policy": 3 * minibatches, "value": 3 * minibatches}
+    assert _same_parameters(lean, both)
+    # gSDE on a Box space, and an early stop (a tiny target_kl) that ends the policy epochs after their first minibatch
+    box = dict(use_sde=True, target_kl=1e-12)
+    lean, _ = trained(make_vec_env("Pendulum-v1", n_envs=2, seed=5), evaluate_both=False, **box)
+    both, _ = trained(make_vec_env("Pendulum-v1", n_envs=2, seed=5), evaluate_both=True, **box)
     assert _same_parameters(lean, both)
 
 

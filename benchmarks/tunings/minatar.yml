@@ -11,7 +11,7 @@
 # 4 value epochs and 6 auxiliary epochs (the paper's E_aux), minibatches of at least 128 samples and auxiliary
 # minibatches of at least 256. In the unbounded space the best PPG trials ran 20 policy epochs on minibatches of 32 to
 # 256 samples and took 14 to 23 times as long as PPO's best trial (2,066 and 3,281 s against 145 s for 500k steps): a
-# 3M-step run of such an entry takes over 3 hours on one core. Its best trial gives the bundled PPG entries.
+# 3M-step run of such an entry takes over 3 hours on one core. Its best trial is meant for the bundled PPG entries.
 title: PPO and PPG on MinAtar Breakout-v1 at equal trial budgets
 variants:
   ppo: {algo: ppo}

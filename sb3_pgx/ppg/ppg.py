@@ -340,7 +340,8 @@ class PPG(PgxAlgorithmMixin, PPO):
     ) -> tuple[th.Tensor | None, th.Tensor | None, th.Tensor | None]:
         """Values, log-probabilities and entropy of a minibatch; only the values or only the policy's terms when the
         epoch trains one loss (past E_V, or past E_pi and after an early stop): the other network's forward pass
-        would add nothing to the gradient (with separate networks it is a whole second network)."""
+        would add nothing to the gradient (with separate networks it is a whole second network; the updates are the same
+        for networks without dropout or batch normalisation, whose training mode draws or counts per pass)."""
         if not policy:
             return self.policy.predict_values(rollout_data.observations), None, None
         actions = policy_actions(rollout_data.actions, self.action_space)
