@@ -140,12 +140,18 @@ def report_files(study: Study) -> list[str]:
 
 
 def run_study(
-    name: str, jobs: int, threads: int, flags: list[str], variants: list[str] | None = None, seeds: list[int] | None = None
+    name: str,
+    jobs: int,
+    threads: int,
+    flags: list[str],
+    variants: list[str] | None = None,
+    seeds: list[int] | None = None,
+    envs: list[str] | None = None,
 ) -> int:
     import run
 
     status = 0
-    invocations = load_study(name).runner_invocations(jobs=jobs, threads=threads, variants=variants, seeds=seeds)
+    invocations = load_study(name).runner_invocations(jobs=jobs, threads=threads, variants=variants, seeds=seeds, envs=envs)
     program, sys.argv[0] = sys.argv[0], "benchmarks/run.py"  # grid.json records a command that runs the grid again
     try:
         for args in invocations:
@@ -248,6 +254,7 @@ def main(argv: list[str] | None = None) -> int:
     run_parser.add_argument("--threads", type=int, default=1, help="torch threads per run (default 1)")
     run_parser.add_argument("--variants", nargs="+", metavar="LABEL", help="only these variants (default: all)")
     run_parser.add_argument("--seeds", nargs="+", type=int, metavar="SEED", help="only these seeds (default: all)")
+    run_parser.add_argument("--envs", nargs="+", metavar="ENV", help="only these envs (default: all)")
     run_parser.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     run_parser.add_argument("--oversubscribe", action="store_true", help="allow more threads than CPUs")
     run_parser.add_argument("--backend", choices=("local", "ray"), default="local", help="where runs train (default local)")
@@ -270,7 +277,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             flags = [flag for flag, on in (("--dry-run", args.dry_run), ("--oversubscribe", args.oversubscribe)) if on]
             flags += ["--backend", args.backend] + (["--ray-address", args.ray_address] if args.ray_address else [])
-            return run_study(args.study, args.jobs, args.threads, flags, args.variants, args.seeds)
+            return run_study(args.study, args.jobs, args.threads, flags, args.variants, args.seeds, args.envs)
         if args.command == "tune":
             tuning = tune.load_tuning(args.tuning)
             return tune.run_tuning(tuning, workers=args.workers, labels=args.variants, dry_run=args.dry_run)

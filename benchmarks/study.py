@@ -121,18 +121,28 @@ class Study:
         return len(self.run_specs())
 
     def runner_invocations(
-        self, jobs: int = 2, threads: int = 1, variants: list[str] | None = None, seeds: list[int] | None = None
+        self,
+        jobs: int = 2,
+        threads: int = 1,
+        variants: list[str] | None = None,
+        seeds: list[int] | None = None,
+        envs: list[str] | None = None,
     ) -> list[list[str]]:
         """The ``benchmarks/run.py`` arguments that run this study (resuming what is done): one invocation per set
-        of envs that variants run on (the runner trains every label on every env it is given). ``variants`` and
-        ``seeds`` pick a part of the study, e.g. the cells a headline rests on first."""
-        for what, picked, known in (("variants", variants, self.labels), ("seeds", seeds, self.seeds)):
+        of envs that variants run on (the runner trains every label on every env it is given). ``variants``,
+        ``seeds`` and ``envs`` pick a part of the study, e.g. the cells a headline rests on first."""
+        for what, picked, known in (
+            ("variants", variants, self.labels),
+            ("seeds", seeds, self.seeds),
+            ("envs", envs, self.envs),
+        ):
             unknown = [value for value in picked or () if value not in known]
             _require(not unknown, f"study {self.name!r}", f"no {what} {unknown} (known: {list(known)})")
         groups: dict[tuple[str, ...], list[Variant]] = {}
         for variant in self.variants:
-            if variants is None or variant.label in variants:
-                groups.setdefault(self.variant_envs(variant), []).append(variant)
+            variant_envs = tuple(env for env in self.variant_envs(variant) if envs is None or env in envs)
+            if (variants is None or variant.label in variants) and variant_envs:
+                groups.setdefault(variant_envs, []).append(variant)
         chosen = [seed for seed in self.seeds if seeds is None or seed in seeds]
         return [self._runner_args(group, envs, chosen, jobs, threads) for envs, group in groups.items()]
 

@@ -684,8 +684,13 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
     [part] = study.load_study("s", tmp_path).runner_invocations(variants=["short"], seeds=[2, 1])
     chosen = part[part.index("--algos") : part.index("--variant")]
     assert chosen == ["--algos", "short", "--envs", "Acrobot-v1", "--seeds", "1", "2"]
-    for part_of in ({"variants": ["nope"]}, {"seeds": [7]}):
-        with pytest.raises(study.StudyError, match=r"study 's': no (variants \['nope'\]|seeds \[7\]) \(known"):
+    # some envs: a variant that runs on none of them is left out
+    [part] = study.load_study("s", tmp_path).runner_invocations(envs=["CartPole-v1"])
+    assert part[part.index("--algos") : part.index("--seeds")] == ["--algos", "k2", "--envs", "CartPole-v1"]
+    for part_of in ({"variants": ["nope"]}, {"seeds": [7]}, {"envs": ["Nope-v0"]}):
+        with pytest.raises(
+            study.StudyError, match=r"study 's': no (variants \['nope'\]|seeds \[7\]|envs \['Nope-v0'\]) \(known"
+        ):
             loaded.runner_invocations(**part_of)
     parsed, _ = run.parse_args(first)
     commands = {env: run.train_command(run.RunSpec("k2", env, 0), Path("RUN"), parsed, []) for env in two_envs["envs"]}
