@@ -204,27 +204,33 @@ HalfCheetah-v5:
   arch: 'dual'
   policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 
-# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): the same rollouts, optimiser settings and network
-# as the bundled PPO entries (rl-zoo3's Atari PPO settings, MinAtar's baseline network), separate policy and value
-# networks (arch dual), and the PPG paper's phase settings (N_pi 32, E_pi 1, E_V 1, E_aux 6, beta_clone 1). Not yet
-# tuned.
+# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): MinAtar's own baseline network
+# (sb3_pgx.common.torch_layers.MinAtarCNN) under the sampled heads, 8 envs, 5M steps. The other keys are the best of
+# 20 trials of 500k steps on Breakout-v1 with PPG's cost per step bounded (the tuning `minatar`, variant ppg_capped,
+# benchmarks/results/tuning_minatar.md; at most 5 policy, 4 value and 6 auxiliary epochs, minibatches of at least 128),
+# used for every game: one network with the value head on detached features (arch detach), an auxiliary phase every
+# 2 rollouts of 8 x 2048 steps. Its trial took 286 s against 145 s for PPO's best. The best trial of the unbounded
+# space (20 policy epochs, minibatches of 256) reached a similar value at 14 times PPO's cost.
 MinAtar/Breakout-v1: &minatar
   n_envs: 8
   n_timesteps: !!float 5e6
   policy: 'MlpPolicy'
-  n_steps: 128
-  n_epochs: 1
-  n_value_epochs: 1
-  batch_size: 256
-  learning_rate: lin_2.5e-4
-  clip_range: lin_0.1
-  ent_coef: 0.01
-  n_policy_iterations: 32
-  n_aux_epochs: 6
-  beta_clone: 1.0
+  n_steps: 2048
+  batch_size: 512
+  n_epochs: 5
+  n_value_epochs: 2
+  learning_rate: 0.00089665191
+  clip_range: 0.2
+  gamma: 0.9926205808
+  gae_lambda: 0.954276575
+  ent_coef: 6.952245e-06
+  max_grad_norm: 1.2513088
+  n_policy_iterations: 2
+  n_aux_epochs: 4
+  beta_clone: 3.360918
   aux_batch_size: 256
-  arch: 'dual'
-  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=[])"
+  arch: 'detach'
+  policy_kwargs: "dict(features_extractor_class=MinAtarCNN, net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=nn.Tanh)"
 
 MinAtar/SpaceInvaders-v1:
   <<: *minatar
