@@ -234,7 +234,9 @@ def check_reports(names: list[str]) -> int:
         print(f"{name}: {problem or 'equals its rebuild'}")
     print(f"{checked - failures} of {checked} studies' reports equal their rebuild")
     failures += check_tunings(written)
-    others = sorted(p.name for p in RESULTS.glob("*.md") if p.name not in written)
+    # (a study's or a tuning's report that this check did not rebuild is not a measurement script's)
+    studies = {*study_names(), *(f"tuning_{name}" for name in tune.tuning_names())}
+    others = sorted(p.name for p in RESULTS.glob("*.md") if p.name not in written and p.stem not in studies)
     if others:
         print(f"not built from run records (written by measurement scripts): {', '.join(others)}")
     quotes = misquotes()
