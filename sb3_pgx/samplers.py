@@ -103,7 +103,7 @@ def convert_ppg(params: Params) -> Params:
     kwargs = _convert_rollout(params, (*PPO_KEYS, "n_value_epochs", "n_policy_iterations", "n_aux_epochs", "beta_clone"))
     aux_buffer = _rollout_size(params, kwargs) * kwargs["n_policy_iterations"]
     kwargs["aux_batch_size"] = min(2 ** params["aux_batch_size_pow"], aux_buffer)
-    if "arch" in params:  # (trials stored by sb3-pgx 0.2 and earlier did not tune it: the entry's arch stays)
+    if "arch" in params:  # (trials stored before the sampler tuned it: the entry's arch stays)
         kwargs["arch"] = params["arch"]
     return kwargs
 

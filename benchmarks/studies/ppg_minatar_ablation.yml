@@ -1,12 +1,12 @@
-# What PPG's gain on MinAtar Breakout-v1 comes from, around its bundled entry: the network layout (separate policy
-# and value networks, one network with an auxiliary value head, that network with the value head on detached
-# features) and the auxiliary phase itself (n_aux_epochs 0: PPG's code without it, close to PPO with separate
-# networks).
+# What PPG's gain on MinAtar Breakout-v1 comes from, around its bundled entry (one network, the value head on its
+# detached output): the network layout (separate policy and value networks; one network whose value head trains the
+# trunk too) and the auxiliary phase itself (n_aux_epochs 0: PPG's code without it, PPO's updates on the same network
+# except that the value head does not train the trunk).
 title: PPG ablation on MinAtar Breakout-v1 (network layout, auxiliary phase)
 variants:
   ppg: {algo: ppg}
+  ppg_dual: {algo: ppg, overrides: {arch: "'dual'"}}
   ppg_shared: {algo: ppg, overrides: {arch: "'shared'"}}
-  ppg_detach: {algo: ppg, overrides: {arch: "'detach'"}}
   ppg_no_aux: {algo: ppg, overrides: {n_aux_epochs: 0}}
 envs: [MinAtar/Breakout-v1]
 seeds: [0, 1, 2]
