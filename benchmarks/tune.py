@@ -342,7 +342,7 @@ def restored_trials(tuning: Tuning, variant: Variant, env: str, record: dict[str
     duration; a trial that was running is failed, as its heartbeat would have had it.
 
     Optuna needs each parameter's distribution, which a record does not keep: the sampler, replayed on the recorded
-    values under the tuning's bounds (checked against the recorded workers' first), gives them and the trial's user
+    values under the tuning's bounds (which the caller checks against the recorded workers'), gives them and its user
     attributes. ``StudyError`` if it no longer draws those values (the study would mix two search spaces), or if the
     record is of another algorithm or has gaps in its trial numbers. The action dimension the sampler is told is the
     env's as made without the entry's ``env_kwargs`` (only NPG's ``target_kl`` range depends on it)."""
