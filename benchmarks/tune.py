@@ -252,8 +252,10 @@ def run_tuning(
         study = open_study(storage, study_name(tuning, variant, env))
         record = committed_record(tuning, variant, env, records_dir) if study is None else None
         invocations = (record or grid.read_json(storage.with_suffix(".json")) or {}).get("invocations", [])
+        if record is not None or counted_trials(study) < tuning.trials:
+            # a rebuild replays the record under the file's bounds, a resume starts workers with them
+            check_bounds_unchanged(tuning, variant, env, invocations)
         if record is not None:
-            check_bounds_unchanged(tuning, variant, env, invocations)  # (before the replay, which uses the file's)
             trials = restored_trials(tuning, variant, env, record)  # (a dry run checks that the record replays too)
             if dry_run:
                 print(f"{variant.label} {env}: its journal would be rebuilt from its record")
@@ -267,7 +269,6 @@ def run_tuning(
             continue
         # no more workers than trials left (each starts a trial once it has counted too few); new seeds on a resume,
         # so that the samplers do not replay their first draws
-        check_bounds_unchanged(tuning, variant, env, invocations)
         count = min(workers, tuning.trials - done)
         commands = [worker_command(tuning, variant, env, logs, i, seed=1000 * done + i) for i in range(1, count + 1)]
         if dry_run:
@@ -328,7 +329,7 @@ def committed_record(tuning: Tuning, variant: Variant, env: str, records_dir: Pa
 def check_bounds_unchanged(tuning: Tuning, variant: Variant, env: str, invocations: list[dict[str, Any]]) -> None:
     """Refuse to resume a study whose recorded workers ran with other bounds than the tuning file gives now."""
     now = dict(tuning.bounds_of(variant))
-    started = [dict(worker_bounds(worker)) for invocation in invocations for worker in invocation.get("workers", [])]
+    started = [dict(worker_bounds(worker)) for worker in recorded_workers(invocations)]
     if other := [bounds for bounds in started if bounds != now]:
         raise StudyError(
             f"tuning {tuning.name!r}: {variant.label} on {env} was started with other bounds ({other[0]}) than the "
@@ -423,6 +424,17 @@ def write_restored_study(
     print(f"{variant.label} {env}: journal rebuilt from its record ({progress(tuning, variant, env, logs)})")
 
 
+def recorded_workers(invocations: list[dict[str, Any]]) -> list[list[str]]:
+    return [worker for invocation in invocations for worker in invocation.get("workers", [])]
+
+
+def started_bounds(invocations: list[dict[str, Any]]) -> tuple[tuple[str, str], ...] | None:
+    """The bounds the study's workers ran with, as recorded (every start has the same: a resume refuses others);
+    ``None`` before any worker started."""
+    workers = recorded_workers(invocations)
+    return worker_bounds(workers[0]) if workers else None
+
+
 def worker_bounds(command: list[str]) -> tuple[tuple[str, str], ...]:
     """The ``--bound=NAME=TEXT`` arguments of a recorded worker command, as a tuning's ``bounds``."""
     pairs = [arg.removeprefix("--bound=").partition("=") for arg in command if arg.startswith("--bound=")]
@@ -477,7 +489,7 @@ def build_record(tuning: Tuning, variant: Variant, env: str, logs: Path) -> dict
             "eval_episodes": tuning.eval_episodes,
             "sampler": tuning.sampler,
             "pruner": tuning.pruner,
-            "bounds": dict(tuning.bounds_of(variant)),
+            "bounds": dict(bounds if (bounds := started_bounds(invocations)) is not None else tuning.bounds_of(variant)),
             "invocations": invocations,
             "trials": trials,
         }
