@@ -354,7 +354,7 @@ def restored_trials(tuning: Tuning, variant: Variant, env: str, record: dict[str
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
     from stable_baselines3.common.preprocessing import get_action_dim
 
-    from sb3_pgx.samplers import SearchBound, replay_trial
+    from sb3_pgx.samplers import SearchBound, offline_additional_args, replay_trial
     from sb3_pgx.zoo import register_algorithms
 
     register_algorithms()
@@ -373,7 +373,7 @@ def restored_trials(tuning: Tuning, variant: Variant, env: str, record: dict[str
     for trial in sorted(record["trials"], key=lambda trial: trial["number"]):
         params = trial["params"]
         # rl-zoo3's HER sampler draws goal_selection_strategy only when the entry's replay buffer is HER's
-        extra = {"using_her_replay_buffer": "goal_selection_strategy" in params, "her_kwargs": {}}
+        extra = offline_additional_args("goal_selection_strategy" in params)
         try:
             distributions, user_attrs = replay_trial(
                 HYPERPARAMS_SAMPLER[variant.algo], params, bounds, n_actions, params.get("n_envs", 1), extra

@@ -621,7 +621,13 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             from rl_zoo3.hyperparams_opt import HYPERPARAMS_SAMPLER
             from stable_baselines3 import HerReplayBuffer
 
-            from sb3_pgx.samplers import SearchBoundError, bounded_sampler, check_bounds, refine_policy_kwargs
+            from sb3_pgx.samplers import (
+                SearchBoundError,
+                bounded_sampler,
+                check_bounds,
+                offline_additional_args,
+                refine_policy_kwargs,
+            )
 
             sample = HYPERPARAMS_SAMPLER[self.algo]
             bounded = bounded_sampler(sample, run.bounds)
@@ -633,9 +639,9 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             HYPERPARAMS_SAMPLER[self.algo] = refined_sample
             try:
                 if run.bounds:  # a bound that does not fit the sampler stops here, before the first trial
-                    replay = {"using_her_replay_buffer": self._hyperparams.get("replay_buffer_class") == HerReplayBuffer}
+                    her = self._hyperparams.get("replay_buffer_class") == HerReplayBuffer
                     n_envs = 1 if self.algo == "ars" else self.n_envs  # (as the zoo's objective)
-                    check_bounds(sample, run.bounds, self.n_actions, n_envs, {**replay, "her_kwargs": {}})
+                    check_bounds(sample, run.bounds, self.n_actions, n_envs, offline_additional_args(her))
                 super().hyperparameters_optimization()
             except SearchBoundError as error:  # (also from a trial: a range that depends on another draw, left empty)
                 raise CommandLineError(str(error)) from None

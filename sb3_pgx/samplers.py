@@ -328,6 +328,12 @@ def bounded_sampler(sample: Callable[..., Params], bounds: Mapping[str, SearchBo
     return sample_bounded
 
 
+def offline_additional_args(using_her_replay_buffer: bool) -> dict[str, Any]:
+    """The ``additional_args`` rl-zoo3's objective passes a sampler, for drawing it outside a study (its off-policy
+    samplers read the HER flag; the HER keywords do not change what they draw)."""
+    return {"using_her_replay_buffer": using_her_replay_buffer, "her_kwargs": {}}
+
+
 def check_bounds(
     sample: Callable[..., Params],
     bounds: Mapping[str, SearchBound],
