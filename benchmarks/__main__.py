@@ -84,9 +84,11 @@ def misquotes() -> list[str]:
     return problems
 
 
-def recorded_runs(study: Study) -> int:
-    """How many of the study's own runs have a run record (committed or just collected)."""
-    return sum(records.record_path(RECORDS, study.name, spec.run_id).is_file() for spec in study.run_specs())
+def recorded_runs(study: Study, borrowed: bool = False) -> int:
+    """How many of the study's own runs have a run record (committed or just collected); with ``borrowed``, those
+    kept under another study (``runs_from``) too. A study none of whose own runs has a record has not run."""
+    specs = [spec for spec in study.run_specs() if borrowed or spec.algo not in study.runs_from]
+    return sum(records.record_path(RECORDS, study.records_study(spec), spec.run_id).is_file() for spec in specs)
 
 
 def list_studies() -> int:
@@ -94,7 +96,7 @@ def list_studies() -> int:
     for name in study_names():
         study = load_study(name)
         report = f"in {study.reported_in}" if study.reported_in else ", ".join(report_files(study))
-        rows.append((name, f"{recorded_runs(study)}/{study.n_runs}", report, study.title))
+        rows.append((name, f"{recorded_runs(study, borrowed=True)}/{study.n_runs}", report, study.title))
     width = max((len(row[0]) for row in rows), default=5)
     report_width = max((len(row[2]) for row in rows), default=6)
     print(f"{'study':<{width}}  recorded  {'report':<{report_width}}  title")
@@ -151,7 +153,11 @@ def run_study(
     import run
 
     status = 0
-    invocations = load_study(name).runner_invocations(jobs=jobs, threads=threads, variants=variants, seeds=seeds, envs=envs)
+    study = load_study(name)
+    invocations = study.runner_invocations(jobs=jobs, threads=threads, variants=variants, seeds=seeds, envs=envs)
+    for label, other in study.runs_from.items():
+        if variants is None:
+            print(f"{name}: the runs of {label!r} are those of study {other!r} (python -m benchmarks run {other})")
     program, sys.argv[0] = sys.argv[0], "benchmarks/run.py"  # grid.json records a command that runs the grid again
     try:
         for args in invocations:
@@ -195,7 +201,9 @@ def check_report(name: str, written: set[str] | None = None) -> str:
         return f"cannot rebuild: no run records committed in benchmarks/records/{name}"
     for included in included_studies(name):
         other = load_study(included)
-        problems = [problem for record in records.load(RECORDS, included)[0] for problem in other.record_problems(record)]
+        # the runs kept under another study (runs_from) must be runs of this study too
+        recorded = records.load(RECORDS, included)[0] + records.load_runs_from(RECORDS, other.runs_from, other.run_specs())
+        problems = [problem for record in recorded for problem in other.record_problems(record)]
         if problems:
             return f"{len(problems)} record(s) of study {included} are not its runs, first: {problems[0]}"
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:

@@ -168,11 +168,13 @@ def reference_threshold(reference: AlgoSummary | None) -> tuple[float | None, st
 
 
 def load_runs(
-    records_dir: Path, name: str, planned: list[RunSpec] | None = None
+    records_dir: Path, name: str, planned: list[RunSpec] | None = None, runs_from: dict[str, str] | None = None
 ) -> tuple[list[RunResult], list[dict[str, Any]]]:
     """The study's runs and its runner invocations: every run of ``planned`` (the study file's) or, without it, every
-    run a runner invocation requested, and every recorded run; a run without a record is listed as missing."""
+    run a runner invocation requested, and every recorded run; a run without a record is listed as missing.
+    ``runs_from`` (variant label -> study) names the variants whose planned runs are recorded under another study."""
     recorded, invocations = records.load(records_dir, name)
+    recorded += records.load_runs_from(records_dir, runs_from or {}, planned or [])
     runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
     requested = [RunSpec.from_dict(run) for invocation in invocations for run in invocation.get("runs", [])]
     for spec in [*(planned or []), *requested]:
@@ -497,9 +499,14 @@ def render_markdown(
     reference: str,
     random_scores: dict[str, float] | None = None,
     references: dict[str, Any] | None = None,
+    runs_from: dict[str, str] | None = None,
 ) -> str:
     source = grid.relative_to_repo(folder)
-    lines = [f"# Benchmark `{name}`", "", f"Report built from the run records in `{source}`.", "", *describe_budget(runs), ""]
+    lines = [f"# Benchmark `{name}`", "", f"Report built from the run records in `{source}`.", ""]
+    for label, other in (runs_from or {}).items():
+        where = grid.relative_to_repo(folder.parent / other)
+        lines += [f"The runs of `{label}` are study `{other}`'s, trained once for both (records in `{where}`).", ""]
+    lines += [*describe_budget(runs), ""]
     lines += [f"Reference algorithm for the ratios: `{reference}`.", ""]
     for env, summaries in table.items():
         threshold, source = thresholds[env]
@@ -568,7 +575,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.logs is not None:
         records.collect(args.name, args.logs.resolve(), args.records)
     study = study_of(args.name)
-    runs, invocations = load_runs(args.records, args.name, study.run_specs() if study else None)
+    runs, invocations = load_runs(
+        args.records, args.name, study.run_specs() if study else None, study.runs_from if study else None
+    )
     if not any(run.complete for run in runs):
         print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
@@ -588,7 +597,17 @@ def main(argv: list[str] | None = None) -> int:
     random_scores = parse_env_values(args.random, "--random")
     references = study.references if study else {}
     markdown = render_markdown(
-        args.name, folder, invocations, runs, table, thresholds, plots, args.reference, random_scores, references
+        args.name,
+        folder,
+        invocations,
+        runs,
+        table,
+        thresholds,
+        plots,
+        args.reference,
+        random_scores,
+        references,
+        study.runs_from if study else None,
     )
     markdown_path.write_text(markdown)
     snippet = args.out / SNIPPETS / f"{args.name}.md"

@@ -22,6 +22,11 @@ A study file names what is compared and how::
                                   # for every env, reports aggregate scores normalised to random 0, reference 1
     after_run: {script: path_following.py, args: [evaluate-run]}   # run after each finished run, with its folder
 
+A variant written ``ppg: {runs_from: ppg_minatar}`` is another study's variant of the same label, and its runs are
+that study's: they are trained once, by that study, and both reports read their records. It takes the other study's
+algorithm, file and overrides; the budget and the evaluation must be the same in both studies, and its envs and seeds
+must be some of the other study's (an ablation whose reference is the main comparison's run).
+
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
 string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
 ``report`` may also name another script of ``benchmarks/`` that takes ``--records`` and ``--out``
@@ -33,7 +38,7 @@ into the run's record (e.g. the path-following evaluation of the trained model o
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +64,7 @@ KEYS = {
     "after_run",
 }
 VARIANT_KEYS = {"algo", "hyperparams", "overrides", "env_overrides", "envs"}
+BORROWED_KEYS = {"runs_from", "envs"}  # a variant whose runs are another study's
 
 
 class StudyError(ValueError):
@@ -76,6 +82,7 @@ class Variant:
     overrides: dict[str, str] = field(default_factory=dict)
     env_overrides: dict[str, dict[str, str]] = field(default_factory=dict)
     envs: tuple[str, ...] | None = None  # the study's envs this variant runs on (None: all)
+    runs_from: str | None = None  # the study whose runs of this variant these are (None: this study trains them)
 
     def runs_on(self, envs: tuple[str, ...]) -> tuple[str, ...]:
         """The envs of ``envs`` (a study's or a tuning's) this variant runs on, in their order."""
@@ -106,8 +113,21 @@ class Study:
     after_run: tuple[str, ...] = ()  # a benchmarks/ script and its arguments, run after each finished run
 
     def run_specs(self) -> list[RunSpec]:
-        """Every run of the study (variant label, env, seed)."""
+        """Every run of the study (variant label, env, seed), those of its variants with ``runs_from`` too."""
         return [RunSpec(v.label, env, seed) for v in self.variants for env in self.variant_envs(v) for seed in self.seeds]
+
+    @property
+    def runs_from(self) -> dict[str, str]:
+        """Variant label -> the study whose runs of that variant are this study's too (they are trained there)."""
+        return {v.label: v.runs_from for v in self.variants if v.runs_from}
+
+    def records_study(self, spec: RunSpec) -> str:
+        """The study under whose records the run ``spec`` is kept."""
+        return self.runs_from.get(spec.algo, self.name)
+
+    def budget_of(self, env: str) -> int | None:
+        """The steps of a run on ``env`` (``None``: its hyperparameter file's n_timesteps)."""
+        return self.budget.get(env) if isinstance(self.budget, dict) else self.budget
 
     def variant_envs(self, variant: Variant) -> tuple[str, ...]:
         """The envs ``variant`` runs on, in the study's order."""
@@ -138,10 +158,18 @@ class Study:
         ):
             unknown = [value for value in picked or () if value not in known]
             _require(not unknown, f"study {self.name!r}", f"no {what} {unknown} (known: {list(known)})")
+        elsewhere = {label: other for label, other in self.runs_from.items() if label in (variants or ())}
+        _require(
+            not elsewhere,
+            f"study {self.name!r}",
+            "; ".join(
+                f"the runs of {label!r} are those of study {other!r}: run them there" for label, other in elsewhere.items()
+            ),
+        )
         groups: dict[tuple[str, ...], list[Variant]] = {}
         for variant in self.variants:
             variant_envs = tuple(env for env in self.variant_envs(variant) if envs is None or env in envs)
-            if (variants is None or variant.label in variants) and variant_envs:
+            if (variants is None or variant.label in variants) and variant_envs and variant.runs_from is None:
                 groups.setdefault(variant_envs, []).append(variant)
         chosen = [seed for seed in self.seeds if seeds is None or seed in seeds]
         return [self._runner_args(group, envs, chosen, jobs, threads) for envs, group in groups.items()]
@@ -202,7 +230,7 @@ class Study:
         if spec not in self.run_specs():
             return [f"{where}: not one of the study's runs"]
         variant, env = self.variant(spec.algo), spec.env
-        budget = self.budget.get(env) if isinstance(self.budget, dict) else self.budget
+        budget = self.budget_of(env)
         expected = {
             "zoo algorithm": (record.get("zoo_algo"), variant.algo),
             "evaluation": ((record.get("eval_freq"), record.get("eval_episodes")), (self.eval_freq, self.eval_episodes)),
@@ -275,6 +303,13 @@ def _overrides_of(data: Any, where: str, what: str) -> dict[str, str]:
 
 def _variant(label: str, data: Any, where: str, envs: list[str]) -> Variant:
     _require(isinstance(data, dict), where, f"variant {label!r} must be a mapping with 'algo'")
+    if "runs_from" in data:
+        _require(
+            set(data) <= BORROWED_KEYS and isinstance(data["runs_from"], str),
+            where,
+            f"variant {label!r}: with 'runs_from' (a study's name) only 'envs' may be given, the rest is that study's",
+        )
+        return Variant(label, "", envs=_only_envs(data, label, where, envs), runs_from=data["runs_from"])
     _require(not (unknown := set(data) - VARIANT_KEYS), where, f"variant {label!r}: unknown key(s) {sorted(unknown)}")
     _require(isinstance(data.get("algo"), str), where, f"variant {label!r}: 'algo' (a zoo key) is required")
     hyperparams = data.get("hyperparams")
@@ -290,13 +325,46 @@ def _variant(label: str, data: Any, where: str, envs: list[str]) -> Variant:
     env_overrides = {
         str(env): _overrides_of(o, where, f"variant {label!r}: env_overrides of {env}") for env, o in per_env.items()
     }
+    return Variant(label, data["algo"], hyperparams, overrides, env_overrides, _only_envs(data, label, where, envs))
+
+
+def _only_envs(data: dict[str, Any], label: str, where: str, envs: list[str]) -> tuple[str, ...] | None:
     only = data.get("envs")
     _require(
         only is None or (_distinct(only, str) and set(only) <= set(envs)),
         where,
         f"variant {label!r}: 'envs' is a list of some of the study's envs",
     )
-    return Variant(label, data["algo"], hyperparams, overrides, env_overrides, tuple(only) if only else None)
+    return tuple(only) if only else None
+
+
+def _with_settings_of_runs_from(study: Study, folder: Path, where: str) -> Study:
+    """``study`` with each ``runs_from`` variant given the settings of that study's variant of the same label, after
+    checking that those runs are runs of ``study`` too (budget, evaluation, envs and seeds)."""
+    variants = []
+    for variant in study.variants:
+        if variant.runs_from is None:
+            variants.append(variant)
+            continue
+        name, label = variant.runs_from, variant.label
+        what = f"variant {label!r}: 'runs_from' {name!r}"
+        _require(name != study.name and name in study_names(folder), where, f"{what} is not another study")
+        other = load_study(name, folder, resolve_runs_from=False)
+        _require(label in other.labels, where, f"{what} has no variant {label!r}")
+        source = other.variant(label)
+        _require(source.runs_from is None, where, f"{what}: there, too, its runs are another study's")
+        envs = study.variant_envs(variant)
+        seeds = [seed for seed in study.seeds if seed not in other.seeds]
+        _require(set(envs) <= set(other.variant_envs(source)), where, f"{what} runs it on {other.variant_envs(source)}")
+        _require(not seeds, where, f"{what} has no seeds {seeds}")
+        differ = [env for env in envs if study.budget_of(env) != other.budget_of(env)]
+        _require(not differ, where, f"{what} has another budget on {differ}")
+        same_evaluation = (study.eval_freq, study.eval_episodes) == (other.eval_freq, other.eval_episodes)
+        _require(same_evaluation, where, f"{what} has another evaluation")
+        env_overrides = {env: o for env, o in source.env_overrides.items() if env in envs}
+        borrowed = Variant(label, source.algo, source.hyperparams, source.overrides, env_overrides, envs, name)
+        variants.append(borrowed)
+    return replace(study, variants=tuple(variants))
 
 
 def _reports(data: Any, where: str, studies: list[str]) -> tuple[tuple[str | dict[str, Any], ...], str | None]:
@@ -342,8 +410,9 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def load_study(name: str, folder: Path = STUDIES) -> Study:
-    """Read and check ``<folder>/<name>.yml`` (``StudyError`` names the problem)."""
+def load_study(name: str, folder: Path = STUDIES, resolve_runs_from: bool = True) -> Study:
+    """Read and check ``<folder>/<name>.yml`` (``StudyError`` names the problem); ``resolve_runs_from``: give the
+    variants with ``runs_from`` the settings of that study's variant (else they keep an empty ``algo``)."""
     path = folder / f"{name}.yml"
     where = str(path.relative_to(REPO)) if path.is_relative_to(REPO) else str(path)
     if not path.is_file():
@@ -409,7 +478,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         and all(isinstance(arg, (str, int, float)) and " " not in str(arg) for arg in after_run.get("args", []))
     )
     _require(good_after, where, "'after_run' is {script: <a script in benchmarks/>, args: [words without spaces]}")
-    return Study(
+    study = Study(
         name=name,
         title=str(data["title"]),
         variants=variants,
@@ -427,6 +496,7 @@ def load_study(name: str, folder: Path = STUDIES) -> Study:
         random_scores={str(env): float(value) for env, value in random_scores.items()},
         after_run=(str(after_run["script"]), *map(str, after_run.get("args", []))) if after_run else (),
     )
+    return _with_settings_of_runs_from(study, folder, where) if resolve_runs_from else study
 
 
 def _is_int(value: Any) -> bool:

@@ -700,6 +700,65 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
         study.load_study("nope", tmp_path)
 
 
+def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path) -> None:
+    """``runs_from``: a variant of another study, with that study's settings, whose runs are trained there once and
+    read by both reports; refused where those runs would not be runs of this study."""
+    study, report = benchmark_module("study"), benchmark_module("report")
+    studies, logs, records_dir = tmp_path / "studies", tmp_path / "logs", tmp_path / "records"
+    studies.mkdir()
+    common = {"budget": 1000, "evaluation": {"freq": 500, "episodes": 2}, "seeds": [0, 1]}
+    main = {"title": "m", "variants": {"ppg": {"algo": "ppg", "overrides": {"n_epochs": 2}}, "ppo": {"algo": "ppo"}}}
+    main |= {**common, "envs": ["E1", "E2"], "seeds": [0, 1, 2]}
+    ablation = {"title": "a", "variants": {"ppg": {"runs_from": "main"}, "x": {"algo": "ppg"}}, "envs": ["E1"]}
+    ablation |= {**common, "reference": "ppg"}
+    (studies / "main.yml").write_text(yaml.safe_dump(main))
+    (studies / "a.yml").write_text(yaml.safe_dump(ablation))
+    loaded = study.load_study("a", studies)
+    assert loaded.variant("ppg") == study.Variant("ppg", "ppg", None, {"n_epochs": "2"}, {}, ("E1",), "main")
+    assert loaded.runs_from == {"ppg": "main"} and len(loaded.run_specs()) == 4
+    [args] = loaded.runner_invocations()  # the borrowed runs are not trained here
+    assert args[args.index("--algos") : args.index("--envs")] == ["--algos", "x"]
+    with pytest.raises(study.StudyError, match="the runs of 'ppg' are those of study 'main': run them there"):
+        loaded.runner_invocations(variants=["ppg", "x"])
+    borrowing = {**main, "variants": {**main["variants"], "y": {"runs_from": "a"}}}
+    bad = [
+        ({"variants": {"ppg": {"runs_from": "nope"}}}, "variant 'ppg': 'runs_from' 'nope' is not another study"),
+        ({"variants": {"ppg": {"runs_from": "a"}}}, "'runs_from' 'a' is not another study"),
+        ({"variants": {**ablation["variants"], "k2": {"runs_from": "main"}}}, "'runs_from' 'main' has no variant 'k2'"),
+        ({"variants": {"ppg": {"runs_from": "main", "algo": "ppg"}}}, "with 'runs_from' (a study's name) only 'envs'"),
+        ({"seeds": [0, 5]}, "'runs_from' 'main' has no seeds [5]"),
+        ({"budget": 2000}, "'runs_from' 'main' has another budget on ['E1']"),
+        ({"evaluation": {"freq": 500, "episodes": 5}}, "'runs_from' 'main' has another evaluation"),
+        ({"envs": ["E3"]}, "'runs_from' 'main' runs it on ('E1', 'E2')"),
+    ]
+    for change, message in bad:
+        (studies / "a.yml").write_text(yaml.safe_dump({**ablation, **change}))
+        with pytest.raises(study.StudyError, match=re.escape(message)):
+            study.load_study("a", studies)
+    (studies / "a.yml").write_text(yaml.safe_dump(ablation))
+    (studies / "main.yml").write_text(yaml.safe_dump(borrowing))
+    (studies / "b.yml").write_text(yaml.safe_dump({**ablation, "variants": {"y": {"runs_from": "main"}}, "reference": "y"}))
+    with pytest.raises(study.StudyError, match="'runs_from' 'main': there, too, its runs are another study's"):
+        study.load_study("b", studies)
+    (studies / "main.yml").write_text(yaml.safe_dump(main))
+
+    # the report reads the borrowed runs from the other study's records, only those of its own envs and seeds
+    for env, seed in (("E1", 0), ("E1", 1), ("E1", 2), ("E2", 0)):
+        write_finished_run(logs / "main", "ppg", env, seed, (0.0, 1.0 + seed), {"n_timesteps": 1000})
+    write_finished_run(logs / "a", "x", "E1", 0, (0.0, 5.0), {"n_timesteps": 1000})
+    collect_records(logs, records_dir)
+    runs, _ = report.load_runs(records_dir, "a", loaded.run_specs(), loaded.runs_from)
+    complete = sorted(run.spec.run_id for run in runs if run.complete)
+    assert complete == ["ppg_E1_s0", "ppg_E1_s1", "x_E1_s0"]
+    assert [run.spec.run_id for run in runs if not run.complete] == ["x_E1_s1"]
+    table = report.summarize(runs, "ppg")
+    thresholds = {env: (None, "") for env in table}
+    markdown = report.render_markdown(
+        "a", records_dir / "a", [], runs, table, thresholds, {}, "ppg", None, None, loaded.runs_from
+    )
+    assert "The runs of `ppg` are study `main`'s, trained once for both (records in `" in markdown
+
+
 def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
     listed = subprocess.run(
         [sys.executable, "-m", "benchmarks", "list"], cwd=BENCHMARKS.parent, capture_output=True, text=True, timeout=TIMEOUT

@@ -1,10 +1,10 @@
 # What PPG's gain on MinAtar Breakout-v1 comes from, around its bundled entry (one network, the value head on its
 # detached output): the network layout (separate policy and value networks; one network whose value head trains the
 # trunk too) and the auxiliary phase itself (n_aux_epochs 0: PPG's code without it, PPO's updates on the same network
-# except that the value head does not train the trunk).
+# except that the value head does not train the trunk). The entry's own runs are those of the study `ppg_minatar`.
 title: PPG ablation on MinAtar Breakout-v1 (network layout, auxiliary phase)
 variants:
-  ppg: {algo: ppg}
+  ppg: {runs_from: ppg_minatar}  # the comparison's PPG runs, trained once for both studies
   ppg_dual: {algo: ppg, overrides: {arch: "'dual'"}}
   ppg_shared: {algo: ppg, overrides: {arch: "'shared'"}}
   ppg_no_aux: {algo: ppg, overrides: {n_aux_epochs: 0}}
