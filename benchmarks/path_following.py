@@ -15,6 +15,9 @@ Subcommands:
   fixed gains on ``PathFollowingPID-v0``, each with the gains tuned for the robot) on every condition the study's
   runs trained under, the same paths; writes ``benchmarks/records/NAME/controllers/<condition>.json``.
 * ``report --name NAME --records DIR --out DIR``: ``NAME_paths.md`` and one trajectory plot per condition.
+* ``disturbances --out DIR``: where the fixed tuned gains' error under the ``"realistic"`` preset comes from: the
+  same held-out paths with no disturbance, the whole preset, the preset without each of its disturbances and each
+  disturbance alone; writes ``DIR/path_following_disturbances.md``.
 
 A condition is what the robot meets: its ``robot``, ``disturbances`` and ``n_obstacles`` (the other env keywords
 keep their defaults in the studies). Learners and controllers are compared within a condition.
@@ -171,6 +174,66 @@ def controllers(study: str, records: Path, n_paths: int, first_seed: int) -> int
             error = 100 * np.mean(result[name]["per_path"]["mean_cross_track"])
             print(f"{condition_name(condition)}, {name}: mean cross-track error {error:.2f} cm")
         (folder / f"{condition_name(condition)}.json").write_text(json.dumps({"condition": condition, "controllers": result}))
+    return 0
+
+
+#: the ``realistic`` preset's disturbances in groups (fields of ``Disturbances``) and the value that turns each off
+DISTURBANCE_GROUPS = {
+    "pose noise": {"position_noise": 0.0, "heading_noise": 0.0},
+    "actuation lag": {"actuation_lag": 0.0},
+    "bounded acceleration": {"max_acceleration": None},
+    "wheel-speed saturation": {"max_wheel_speed": None},
+    "under-steer": {"slip": 0.0},
+    "parameter mismatch": {"parameter_mismatch": 0.0},
+}
+
+
+def disturbance_conditions() -> dict[str, dict[str, Any] | str | None]:
+    """Condition name -> ``disturbances`` keyword: none, the realistic preset, the preset without each group and
+    each group alone."""
+    from dataclasses import asdict
+
+    from sb3_pgx.envs.disturbances import PRESETS
+
+    preset = asdict(PRESETS["realistic"])
+    off = {key: value for group in DISTURBANCE_GROUPS.values() for key, value in group.items()}
+    conditions: dict[str, dict[str, Any] | str | None] = {"none": None, "the whole preset": "realistic"}
+    conditions |= {f"the preset without {name}": {**preset, **group} for name, group in DISTURBANCE_GROUPS.items()}
+    conditions |= {
+        f"{name} alone": {**preset, **off, **{k: preset[k] for k in group}} for name, group in DISTURBANCE_GROUPS.items()
+    }
+    return conditions
+
+
+def disturbances(out: Path, n_paths: int, first_seed: int) -> int:
+    seeds = list(range(first_seed, first_seed + n_paths))
+    rows, nominal = [], None
+    for name, value in disturbance_conditions().items():
+        per_path = evaluation(FixedGainsPolicy.for_env, GAINS_ENV, {"disturbances": value, "observation": "rich"}, seeds)
+        summary = seed_summary(per_path["per_path"])
+        nominal = summary["mean_e"] if nominal is None else nominal
+        rows.append(
+            f"| {name} | {summary['completed']:.0%} | {100 * summary['mean_e']:.2f} | {summary['mean_e'] / nominal:.2f}x"
+            f" | {100 * summary['max_e']:.1f} | {summary['effort']:.3f} |"
+        )
+        print(rows[-1], flush=True)
+    lines = [
+        "# path_following_disturbances: where the fixed gains' error under the realistic preset comes from",
+        "",
+        f"The fixed tuned gains (`FixedGainsPolicy` on `{GAINS_ENV}`, kinematic robot) on {n_paths} held-out paths"
+        f" (reset seeds {first_seed}–{first_seed + n_paths - 1}) with no disturbance, with the `realistic` preset, with"
+        " the preset less one of its disturbances, and with one disturbance alone at the preset's magnitude. Cross-track"
+        " error e in cm; `vs none` divides the mean error by the undisturbed one. Command:"
+        f" `python benchmarks/path_following.py disturbances --n-paths {n_paths} --first-seed {first_seed}`.",
+        "",
+        "| disturbances | completed | mean e (cm) | vs none | max e (cm) | effort |",
+        "|---|---:|---:|---:|---:|---:|",
+        *rows,
+        "",
+    ]
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "path_following_disturbances.md").write_text("\n".join(lines))
+    print(f"wrote {out / 'path_following_disturbances.md'}")
     return 0
 
 
@@ -341,7 +404,9 @@ def main(argv: list[str] | None = None) -> int:
     control = commands.add_parser("controllers", help="the classical controllers on every condition of a study")
     control.add_argument("--study", required=True)
     control.add_argument("--records", type=Path, default=RECORDS)
-    for sub in (run, control):
+    disturbed = commands.add_parser("disturbances", help="the fixed gains under the realistic preset, part by part")
+    disturbed.add_argument("--out", type=Path, default=BENCHMARKS / "results")
+    for sub in (run, control, disturbed):
         sub.add_argument("--n-paths", type=int, default=100)
         sub.add_argument("--first-seed", type=int, default=100_000)
     build = commands.add_parser("report", help="the report of a study's evaluated runs and controllers")
@@ -354,6 +419,8 @@ def main(argv: list[str] | None = None) -> int:
         return evaluate_run(args.run_folder, args.n_paths, args.first_seed)
     if args.command == "controllers":
         return controllers(args.study, args.records, args.n_paths, args.first_seed)
+    if args.command == "disturbances":
+        return disturbances(args.out, args.n_paths, args.first_seed)
     return report(args.name, args.records, args.out)
 
 

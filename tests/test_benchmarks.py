@@ -1248,3 +1248,27 @@ def test_a_record_of_another_schema_is_refused_by_studies_and_tunings(tmp_path: 
         records.load(tmp_path / "records", "s")
     with pytest.raises(ValueError, match="schema 'other/9', this code reads 'sb3-pgx-tuning-record/1'"):
         tune.load_records(tuning, tmp_path / "records")
+
+
+def test_the_realistic_preset_is_taken_apart_one_disturbance_at_a_time(tmp_path: Path) -> None:
+    """``path_following.py disturbances``: each condition differs from the whole preset (or from none) in one group of
+    disturbances only, and the report lists each condition once, the undisturbed paths as the 1.00x."""
+    from dataclasses import asdict
+
+    from sb3_pgx.envs.disturbances import PRESETS, make_disturbances
+
+    path_following = benchmark_module("path_following")
+    conditions = path_following.disturbance_conditions()
+    preset, none = asdict(PRESETS["realistic"]), asdict(make_disturbances({}))
+    groups = path_following.DISTURBANCE_GROUPS
+    assert set(groups["pose noise"]) == {"position_noise", "heading_noise"}
+    assert {key for group in groups.values() for key in group} == {k for k in preset if preset[k] != none[k]}
+    for name, group in groups.items():
+        without = asdict(make_disturbances(conditions[f"the preset without {name}"]))
+        alone = asdict(make_disturbances(conditions[f"{name} alone"]))
+        assert {k for k in preset if without[k] != preset[k]} == set(group)
+        assert {k for k in none if alone[k] != none[k]} == set(group)
+    assert path_following.main(["disturbances", "--n-paths", "1", "--out", str(tmp_path)]) == 0
+    table = [line for line in (tmp_path / "path_following_disturbances.md").read_text().splitlines() if line[:2] == "| "]
+    assert [line.split(" | ")[0][2:] for line in table[1:]] == list(conditions)  # (after the header)
+    assert table[1].split(" | ")[3] == "1.00x"
