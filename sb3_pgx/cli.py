@@ -515,6 +515,7 @@ class TrainingRun:
     check_finite: str = "error"  # --check-finite: what a NaN or infinite observation or reward does
     resume_from: str | None = None  # --resume: the checkpoint training continues from
     resume_statistics: str | None = None  # and the VecNormalize statistics saved with it
+    resume_replay_buffer: str | None = None  # and the replay buffer saved with it (--save-replay-buffer)
     optimizing: bool = False  # -optimize: trials, not one training run
     bounds: dict[str, Any] = field(default_factory=dict)  # --bound: narrower sampler ranges, name -> SearchBound
 
@@ -689,6 +690,25 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             for callback in self.callbacks:  # each checkpoint gets its VecNormalize statistics, to resume from
                 if isinstance(callback, CheckpointCallback):
                     callback.save_vecnormalize = True
+                    # and, with --save-replay-buffer, an off-policy model's replay buffer (rl-zoo3 saves the final one)
+                    callback.save_replay_buffer = self.save_replay_buffer
+
+        def _load_pretrained_agent(self, hyperparams: dict[str, Any], env: VecEnv) -> Any:
+            from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+            model = super()._load_pretrained_agent(hyperparams, env)
+            if run.resume_from is None or not isinstance(model, OffPolicyAlgorithm) or model.replay_buffer is None:
+                return model
+            if run.resume_replay_buffer is not None:
+                model.load_replay_buffer(run.resume_replay_buffer, truncate_last_traj=self.truncate_last_trajectory)
+                print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")
+            elif model.replay_buffer.size() == 0:  # (rl-zoo3 loads a finished run's replay_buffer.pkl, if there is one)
+                print(
+                    f"warning: no replay buffer saved with {run.resume_from} (train with --save-replay-buffer to save "
+                    "one with each checkpoint); the run resumes with an empty one",
+                    file=sys.stderr,
+                )
+            return model
 
         def create_log_folder(self) -> None:
             parent = Path(self.save_path).parent
@@ -884,9 +904,10 @@ def model_path_with_fallback(
     return f"{kind}-{algo}-{env_name}", str(model), str(log_path)
 
 
-def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None]:
+def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str | None]:
     """The checkpoint ``--resume`` continues from (a checkpoint zip, or the latest ``rl_model_<N>_steps.zip`` of a run
-    folder) and the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``), if any."""
+    folder), the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``) and its replay buffer
+    (``rl_model_replay_buffer_<N>_steps.pkl``, with ``--save-replay-buffer``), each ``None`` if there is none."""
     if _option(argv, "-i", "--trained-agent"):
         raise CommandLineError("give --resume or -i/--trained-agent, not both")
     if is_tuning(argv):
@@ -899,11 +920,12 @@ def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None]:
         path = checkpoints[-1]
     elif not (path.is_file() and path.suffix == ".zip"):
         raise CommandLineError(f"--resume {resume!r} is neither a run folder nor a model .zip file")
-    statistics = None
+    beside: dict[str, str | None] = {"vecnormalize": None, "replay_buffer": None}
     if re.fullmatch(r"rl_model_\d+_steps\.zip", path.name):
-        candidate = path.with_name(f"rl_model_vecnormalize_{_checkpoint_steps(path)}_steps.pkl")
-        statistics = str(candidate) if candidate.is_file() else None
-    return str(path), statistics
+        for kind in beside:
+            candidate = path.with_name(f"rl_model_{kind}_{_checkpoint_steps(path)}_steps.pkl")
+            beside[kind] = str(candidate) if candidate.is_file() else None
+    return str(path), beside["vecnormalize"], beside["replay_buffer"]
 
 
 def train(argv: Sequence[str], prog: str) -> None:
@@ -917,7 +939,7 @@ def train(argv: Sequence[str], prog: str) -> None:
 
     argv, check_finite = split_option(argv, "--check-finite", CHECK_FINITE_MODES)
     argv, resume = split_option(argv, "--resume")
-    resume_from, resume_statistics = (None, None) if resume is None else resume_point(resume, argv)
+    resume_from, resume_statistics, resume_replay_buffer = (None, None, None) if resume is None else resume_point(resume, argv)
     if resume_from is not None:
         argv = [*argv, "-i", resume_from]
     check_train_arguments(argv)
@@ -930,6 +952,7 @@ def train(argv: Sequence[str], prog: str) -> None:
         check_finite=check_finite or "error",
         resume_from=resume_from,
         resume_statistics=resume_statistics,
+        resume_replay_buffer=resume_replay_buffer,
     )
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]

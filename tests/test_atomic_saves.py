@@ -75,3 +75,18 @@ def test_an_atomic_save_replaces_the_file_only_when_complete(tmp_path: Path) -> 
         temporary.write_bytes(b"half a zip")
         raise RuntimeError("killed")
     assert (tmp_path / "model.zip").read_bytes() == before and not list(tmp_path.glob(".model.*"))
+
+
+def test_a_replay_buffer_is_saved_atomically(tmp_path: Path) -> None:
+    """An off-policy model's replay buffer goes through the atomic save too, with SB3's added suffix."""
+    from stable_baselines3 import DQN
+    from stable_baselines3.common import off_policy_algorithm
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    from sb3_pgx.common.atomic import install_atomic_saves
+
+    install_atomic_saves()
+    assert hasattr(off_policy_algorithm.save_to_pkl, "__wrapped__")  # the atomic version is the one SB3 calls
+    model = DQN("MlpPolicy", "CartPole-v1", buffer_size=500, learning_starts=10).learn(100)
+    model.save_replay_buffer(tmp_path / "buffer")
+    assert load_from_pkl(tmp_path / "buffer.pkl").size() == 100 and not list(tmp_path.glob(".buffer.*"))

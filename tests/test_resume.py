@@ -138,3 +138,34 @@ def test_a_resumed_run_depends_only_on_its_checkpoint_and_seed(tmp_path: Path) -
     first, second = (model.policy.state_dict() for model in finals)
     assert all(th.equal(first[name], second[name]) for name in first)
     assert finals[0].num_timesteps == finals[1].num_timesteps >= budget
+
+
+def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: Path) -> None:
+    """With ``--save-replay-buffer`` each checkpoint of an off-policy run has its replay buffer beside it, and
+    ``--resume`` loads it with the model; without one the resumed run says that its buffer starts empty."""
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    def dqn(steps: int, *extra: str) -> str:
+        command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", "dqn", "--env", "CartPole-v1", "-n", str(steps)]
+        command += ["--seed", "0", "--save-freq", "200", "-f", "logs", "--save-replay-buffer", "-params"]
+        command += ["learning_starts:50", "train_freq:1", "gradient_steps:1", *extra]
+        done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return done.stdout + done.stderr
+
+    dqn(400)
+    first = tmp_path / "logs" / "dqn" / "CartPole-v1_1"
+    buffers = sorted(p.name for p in first.glob("rl_model_replay_buffer_*"))
+    assert buffers == ["rl_model_replay_buffer_200_steps.pkl", "rl_model_replay_buffer_400_steps.pkl"]
+    # (SB3 calls the checkpoint callback after a step and before it stores that step's transition)
+    assert load_from_pkl(first / "rl_model_replay_buffer_200_steps.pkl").size() == 199
+    output = dqn(400, "--resume", str(first / "rl_model_200_steps.zip"))
+    assert "Loaded the checkpoint's replay buffer: 199 transitions" in output
+    # the resumed run's final buffer holds the checkpoint's transitions and its own 200
+    assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_2" / "replay_buffer.pkl").size() == 199 + 200
+
+    # no buffer beside the checkpoint (nor the final one, which rl-zoo3 loads with -i when it is in the folder)
+    (first / "rl_model_replay_buffer_400_steps.pkl").unlink()
+    (first / "replay_buffer.pkl").unlink()
+    output = dqn(500, "--resume", str(first / "rl_model_400_steps.zip"))
+    assert "warning: no replay buffer saved with" in output and "resumes with an empty one" in output

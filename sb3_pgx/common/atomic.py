@@ -1,9 +1,11 @@
-"""Atomic saves: a model zip or a VecNormalize file is written to a temporary file in the same folder, then renamed
-over the old one, so a process killed while saving leaves the previous file intact, never a half-written one.
+"""Atomic saves: a model zip, a VecNormalize file or a replay buffer is written to a temporary file in the same
+folder, then renamed over the old one, so a process killed while saving leaves the previous file intact, never a
+half-written one.
 
-SB3 writes both in place (``BaseAlgorithm.save`` through ``save_to_zip_file``, ``VecNormalize.save`` with
-``pickle.dump``), and rl-zoo3's checkpoints and final saves go through them. :func:`install_atomic_saves` replaces
-the two with atomic versions; the command line (``python -m sb3_pgx train``) installs them before training.
+SB3 writes all three in place (``BaseAlgorithm.save`` through ``save_to_zip_file``, ``VecNormalize.save`` with
+``pickle.dump``, ``OffPolicyAlgorithm.save_replay_buffer`` through ``save_to_pkl``), and rl-zoo3's checkpoints and
+final saves go through them. :func:`install_atomic_saves` replaces them with atomic versions; the command line
+(``python -m sb3_pgx train``) installs them before training.
 """
 
 from __future__ import annotations
@@ -51,6 +53,24 @@ def atomic_zip_saver(save: Callable[..., None]) -> Callable[..., None]:
     return save_to_zip_file
 
 
+def atomic_pickle_saver(save: Callable[..., None]) -> Callable[..., None]:
+    """``save_to_pkl`` that writes a path (not an open file) atomically; SB3 adds ``.pkl`` to a path without a
+    suffix, and so does this."""
+
+    def save_to_pkl(path: str | pathlib.Path | io.BufferedIOBase, obj: Any, verbose: int = 0) -> None:
+        if not isinstance(path, (str, os.PathLike)):
+            save(path, obj, verbose)
+            return
+        target = pathlib.Path(path)
+        target = target if target.suffix else target.with_suffix(".pkl")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with replacing(target) as temporary:
+            save(temporary, obj, verbose)
+
+    save_to_pkl.__wrapped__ = save  # type: ignore[attr-defined]
+    return save_to_pkl
+
+
 def atomic_vecnormalize_save(self: Any, save_path: str | pathlib.Path) -> None:
     """``VecNormalize.save`` written atomically: pickle the normaliser (its envs left out, as SB3 does) and rename."""
     with replacing(pathlib.Path(save_path)) as temporary, open(temporary, "wb") as file:
@@ -58,13 +78,15 @@ def atomic_vecnormalize_save(self: Any, save_path: str | pathlib.Path) -> None:
 
 
 def install_atomic_saves() -> None:
-    """Make SB3's model saves and VecNormalize saves atomic in this process (idempotent)."""
+    """Make SB3's model, VecNormalize and replay-buffer saves atomic in this process (idempotent)."""
     global _installed
     if _installed:
         return
     import stable_baselines3.common.base_class as base_class
+    import stable_baselines3.common.off_policy_algorithm as off_policy_algorithm
     from stable_baselines3.common.vec_env import VecNormalize
 
     base_class.save_to_zip_file = atomic_zip_saver(base_class.save_to_zip_file)  # type: ignore[assignment]
+    off_policy_algorithm.save_to_pkl = atomic_pickle_saver(off_policy_algorithm.save_to_pkl)  # type: ignore[assignment]
     VecNormalize.save = atomic_vecnormalize_save  # type: ignore[method-assign]
     _installed = True
