@@ -182,6 +182,9 @@ def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
     for included in included_studies(name) if collect else []:
         if (LOGS / included).is_dir():
             records.collect(included, LOGS, RECORDS)
+    if study.runs_from and not recorded_runs(study):
+        print(f"{name}: none of its own runs is recorded yet, no report", file=sys.stderr)
+        return 1
     status = 0
     for script, args in study.report_args():
         module = importlib.import_module(Path(script).stem)
@@ -191,7 +194,16 @@ def report_study(name: str, out: Path = RESULTS, collect: bool = True) -> int:
         headlines = {name, *(p.stem for p in SNIPPETS.glob(f"{name}_*.md"))}
         for path in quote_snippets(headlines):
             print(f"quoted the new headline of {name} in {path.relative_to(BENCHMARKS.parent)}")
+        for other in borrowing_studies(name):  # their reports read this study's records too
+            print(f"{other} reads runs of {name}: its report too")
+            status = max(status, report_study(other, out, collect=False))
     return status
+
+
+def borrowing_studies(name: str) -> list[str]:
+    """The studies with runs of their own recorded that take some of their runs from study ``name`` (runs_from)."""
+    borrowing = [load_study(other) for other in study_names() if other != name]
+    return [other.name for other in borrowing if name in other.runs_from.values() and recorded_runs(other)]
 
 
 def check_report(name: str, written: set[str] | None = None) -> str:
@@ -201,9 +213,15 @@ def check_report(name: str, written: set[str] | None = None) -> str:
         return f"cannot rebuild: no run records committed in benchmarks/records/{name}"
     for included in included_studies(name):
         other = load_study(included)
-        # the runs kept under another study (runs_from) must be runs of this study too
-        recorded = records.load(RECORDS, included)[0] + records.load_runs_from(RECORDS, other.runs_from, other.run_specs())
-        problems = [problem for record in recorded for problem in other.record_problems(record)]
+        own = records.load(RECORDS, included)[0]
+        # the runs kept under another study (runs_from) must be runs of this study too, and kept there only
+        problems = [
+            f"record {r['run_id']}: variant {r['algo']!r} takes its runs from study {other.runs_from[r['algo']]!r}"
+            for r in own
+            if r["algo"] in other.runs_from
+        ]
+        recorded = own + records.load_runs_from(RECORDS, other.runs_from, other.run_specs())
+        problems += [problem for record in recorded for problem in other.record_problems(record)]
         if problems:
             return f"{len(problems)} record(s) of study {included} are not its runs, first: {problems[0]}"
     with tempfile.TemporaryDirectory(prefix=f"report_{name}_") as tmp:

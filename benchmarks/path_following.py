@@ -177,28 +177,31 @@ def controllers(study: str, records: Path, n_paths: int, first_seed: int) -> int
     return 0
 
 
-#: the ``realistic`` preset's disturbances in groups (fields of ``Disturbances``) and the value that turns each off
+#: the ``realistic`` preset's disturbances in groups of ``Disturbances`` fields
 DISTURBANCE_GROUPS = {
-    "pose noise": {"position_noise": 0.0, "heading_noise": 0.0},
-    "actuation lag": {"actuation_lag": 0.0},
-    "bounded acceleration": {"max_acceleration": None},
-    "wheel-speed saturation": {"max_wheel_speed": None},
-    "under-steer": {"slip": 0.0},
-    "parameter mismatch": {"parameter_mismatch": 0.0},
+    "pose noise": ("position_noise", "heading_noise"),
+    "actuation lag": ("actuation_lag",),
+    "bounded acceleration": ("max_acceleration",),
+    "wheel-speed saturation": ("max_wheel_speed",),
+    "under-steer": ("slip",),
+    "parameter mismatch": ("parameter_mismatch",),
 }
 
 
 def disturbance_conditions() -> dict[str, dict[str, Any] | str | None]:
-    """Condition name -> ``disturbances`` keyword: none, the realistic preset, the preset without each group and
-    each group alone."""
+    """Condition name -> ``disturbances`` keyword: none, the realistic preset, the preset without each group (its
+    fields at their defaults, which turn them off) and each group alone."""
     from dataclasses import asdict
 
-    from sb3_pgx.envs.disturbances import PRESETS
+    from sb3_pgx.envs.disturbances import PRESETS, Disturbances
 
-    preset = asdict(PRESETS["realistic"])
-    off = {key: value for group in DISTURBANCE_GROUPS.values() for key, value in group.items()}
+    preset, defaults = asdict(PRESETS["realistic"]), asdict(Disturbances())
+    off = {key: defaults[key] for group in DISTURBANCE_GROUPS.values() for key in group}
     conditions: dict[str, dict[str, Any] | str | None] = {"none": None, "the whole preset": "realistic"}
-    conditions |= {f"the preset without {name}": {**preset, **group} for name, group in DISTURBANCE_GROUPS.items()}
+    conditions |= {
+        f"the preset without {name}": {**preset, **{k: defaults[k] for k in group}}
+        for name, group in DISTURBANCE_GROUPS.items()
+    }
     conditions |= {
         f"{name} alone": {**preset, **off, **{k: preset[k] for k in group}} for name, group in DISTURBANCE_GROUPS.items()
     }

@@ -253,9 +253,11 @@ def load(records: Path, study: str) -> tuple[list[dict[str, Any]], list[dict[str
 def load_runs_from(records: Path, runs_from: dict[str, str], planned: list[grid.RunSpec]) -> list[dict[str, Any]]:
     """The records of the runs of ``planned`` that are kept under another study (``runs_from``: variant label ->
     that study, a study file's ``runs_from`` variants)."""
-    wanted = {spec for spec in planned if spec.algo in runs_from}
-    found = [record for other in sorted(set(runs_from.values())) for record in load(records, other)[0]]
-    return [record for record in found if grid.RunSpec(record["algo"], record["env"], int(record["seed"])) in wanted]
+    found = []
+    for other in sorted(set(runs_from.values())):
+        wanted = {spec for spec in planned if runs_from.get(spec.algo) == other}
+        found += [r for r in load(records, other)[0] if grid.RunSpec(r["algo"], r["env"], int(r["seed"])) in wanted]
+    return found
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -301,8 +301,10 @@ def _overrides_of(data: Any, where: str, what: str) -> dict[str, str]:
     return overrides
 
 
-def _variant(label: str, data: Any, where: str, envs: list[str]) -> Variant:
+def _variant(label: str, data: Any, where: str, envs: list[str], runs_from: bool = True) -> Variant:
+    """One variant of a study file (or, with ``runs_from=False``, of a tuning file, which trains every variant)."""
     _require(isinstance(data, dict), where, f"variant {label!r} must be a mapping with 'algo'")
+    _require(runs_from or "runs_from" not in data, where, f"variant {label!r}: 'runs_from' is for study files only")
     if "runs_from" in data:
         _require(
             set(data) <= BORROWED_KEYS and isinstance(data["runs_from"], str),
@@ -348,19 +350,32 @@ def _with_settings_of_runs_from(study: Study, folder: Path, where: str) -> Study
             continue
         name, label = variant.runs_from, variant.label
         what = f"variant {label!r}: 'runs_from' {name!r}"
-        _require(name != study.name and name in study_names(folder), where, f"{what} is not another study")
-        other = load_study(name, folder, resolve_runs_from=False)
+        others = [other for other in study_names(folder) if other != study.name]
+        _require(name in others, where, f"{what} is not another study (known: {', '.join(others) or 'none'})")
+        # the comparison report reads the borrowed records; the other report scripts read a study's own only
+        _require(study.reports == ("comparison",), where, f"{what}: only a study with the comparison report can borrow runs")
+        try:
+            other = load_study(name, folder, resolve_runs_from=False)
+        except StudyError as error:
+            raise StudyError(f"{where}: {what}: {error}") from None
         _require(label in other.labels, where, f"{what} has no variant {label!r}")
         source = other.variant(label)
         _require(source.runs_from is None, where, f"{what}: there, too, its runs are another study's")
-        envs = study.variant_envs(variant)
+        envs, source_envs = study.variant_envs(variant), other.variant_envs(source)
+        missing = [env for env in envs if env not in source_envs]
+        _require(not missing, where, f"{what} does not run it on {missing} (give the variant 'envs' of {list(source_envs)})")
         seeds = [seed for seed in study.seeds if seed not in other.seeds]
-        _require(set(envs) <= set(other.variant_envs(source)), where, f"{what} runs it on {other.variant_envs(source)}")
         _require(not seeds, where, f"{what} has no seeds {seeds}")
-        differ = [env for env in envs if study.budget_of(env) != other.budget_of(env)]
-        _require(not differ, where, f"{what} has another budget on {differ}")
-        same_evaluation = (study.eval_freq, study.eval_episodes) == (other.eval_freq, other.eval_episodes)
-        _require(same_evaluation, where, f"{what} has another evaluation")
+        for env in envs:
+            budgets = (study.budget_of(env), other.budget_of(env))
+            _require(budgets[0] == budgets[1], where, f"{what} has another budget on {env}: {budgets[1]}, here {budgets[0]}")
+        evaluations = [(s.eval_freq, s.eval_episodes) for s in (study, other)]
+        _require(
+            evaluations[0] == evaluations[1],
+            where,
+            f"{what} has another evaluation: (freq, episodes) {evaluations[1]}, here {evaluations[0]}",
+        )
+        _require(study.after_run == other.after_run, where, f"{what} has another after_run: {list(other.after_run)}")
         env_overrides = {env: o for env, o in source.env_overrides.items() if env in envs}
         borrowed = Variant(label, source.algo, source.hyperparams, source.overrides, env_overrides, envs, name)
         variants.append(borrowed)

@@ -132,7 +132,9 @@ def load_tuning(name: str, folder: Path = TUNINGS) -> Tuning:
         for label, spec in data["variants"].items()
         if isinstance(spec, dict)
     }
-    variants = tuple(_variant(str(label), spec, where, data["envs"]) for label, spec in data["variants"].items())
+    variants = tuple(
+        _variant(str(label), spec, where, data["envs"], runs_from=False) for label, spec in data["variants"].items()
+    )
     for key in ("trials", "budget", "evaluations", "eval_episodes", "workers", "heartbeat"):
         value = data.get(key, 1)
         _require(_is_int(value) and value > 0, where, f"{key!r} is a positive integer, got {value!r}")

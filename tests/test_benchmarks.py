@@ -700,7 +700,7 @@ def test_study_files_are_checked_with_errors_naming_the_key(tmp_path: Path) -> N
         study.load_study("nope", tmp_path)
 
 
-def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path) -> None:
+def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path, monkeypatch) -> None:
     """``runs_from``: a variant of another study, with that study's settings, whose runs are trained there once and
     read by both reports; refused where those runs would not be runs of this study."""
     study, report = benchmark_module("study"), benchmark_module("report")
@@ -727,10 +727,16 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path) -> None:
         ({"variants": {**ablation["variants"], "k2": {"runs_from": "main"}}}, "'runs_from' 'main' has no variant 'k2'"),
         ({"variants": {"ppg": {"runs_from": "main", "algo": "ppg"}}}, "with 'runs_from' (a study's name) only 'envs'"),
         ({"seeds": [0, 5]}, "'runs_from' 'main' has no seeds [5]"),
-        ({"budget": 2000}, "'runs_from' 'main' has another budget on ['E1']"),
+        ({"budget": 2000}, "'runs_from' 'main' has another budget on E1: 1000, here 2000"),
         ({"evaluation": {"freq": 500, "episodes": 5}}, "'runs_from' 'main' has another evaluation"),
-        ({"envs": ["E3"]}, "'runs_from' 'main' runs it on ('E1', 'E2')"),
+        ({"envs": ["E3"]}, "'runs_from' 'main' does not run it on ['E3'] (give the variant 'envs' of ['E1', 'E2'])"),
+        ({"report": {"in": "main"}}, "only a study with the comparison report can borrow runs"),
+        ({"after_run": {"script": "path_following.py"}}, "'runs_from' 'main' has another after_run: []"),
     ]
+    # a budget per env here, equal to the other study's single budget: the same runs
+    (studies / "a.yml").write_text(yaml.safe_dump({**ablation, "budget": {"E1": 1000}}))
+    assert study.load_study("a", studies).variant("ppg").algo == "ppg"
+    (studies / "a.yml").write_text(yaml.safe_dump(ablation))
     for change, message in bad:
         (studies / "a.yml").write_text(yaml.safe_dump({**ablation, **change}))
         with pytest.raises(study.StudyError, match=re.escape(message)):
@@ -741,6 +747,13 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path) -> None:
     with pytest.raises(study.StudyError, match="'runs_from' 'main': there, too, its runs are another study's"):
         study.load_study("b", studies)
     (studies / "main.yml").write_text(yaml.safe_dump(main))
+    (studies / "b.yml").unlink()
+    tunings = tmp_path / "tunings"
+    tunings.mkdir()
+    tuning = {"title": "t", "variants": {"ppg": {"runs_from": "main"}}, "envs": ["E1"], "trials": 2, "budget": 100}
+    (tunings / "t.yml").write_text(yaml.safe_dump({**tuning, "evaluations": 1, "eval_episodes": 1}))
+    with pytest.raises(study.StudyError, match="variant 'ppg': 'runs_from' is for study files only"):
+        benchmark_module("tune").load_tuning("t", tunings)
 
     # the report reads the borrowed runs from the other study's records, only those of its own envs and seeds
     for env, seed in (("E1", 0), ("E1", 1), ("E1", 2), ("E2", 0)):
@@ -757,6 +770,30 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path) -> None:
         "a", records_dir / "a", [], runs, table, thresholds, {}, "ppg", None, None, loaded.runs_from
     )
     assert "The runs of `ppg` are study `main`'s, trained once for both (records in `" in markdown
+    # a record is borrowed from the study its variant names only, whatever other borrowed studies hold
+    records, ppo_e1 = benchmark_module("records"), benchmark_module("grid").RunSpec("ppo", "E1", 0)
+    write_finished_run(logs / "b", "ppg", "E1", 0, (0.0, 9.0), {"n_timesteps": 1000})
+    write_finished_run(logs / "b", "ppo", "E1", 0, (0.0, 7.0), {"n_timesteps": 1000})
+    collect_records(logs, records_dir)
+    borrowed = records.load_runs_from(records_dir, {"ppg": "main", "ppo": "b"}, [*loaded.run_specs(), ppo_e1])
+    assert sorted((r["run_id"], r["evaluations"]["returns"][-1][0]) for r in borrowed) == [
+        ("ppg_E1_s0", 1.0),  # main's, not b's (9.0)
+        ("ppg_E1_s1", 2.0),
+        ("ppo_E1_s0", 7.0),
+    ]
+    # a record of its own under a variant that borrows its runs fails the report check
+    command_line = benchmarks_command_line(monkeypatch)
+    monkeypatch.setattr(command_line, "RECORDS", records_dir)
+    monkeypatch.setattr(command_line, "load_study", lambda name: study.load_study(name, studies))
+    monkeypatch.setattr(command_line, "study_names", lambda: study.study_names(studies))
+    write_finished_run(logs / "a", "ppg", "E1", 0, (0.0, 3.0), {"n_timesteps": 1000})
+    collect_records(logs, records_dir)
+    problem = command_line.check_report("a")
+    assert re.fullmatch(
+        r"\d+ record\(s\) of study a are not its runs, first: record ppg_E1_s0: variant 'ppg' takes its runs "
+        r"from study 'main'",
+        problem,
+    ), problem
 
 
 def test_benchmarks_command_line_lists_and_dry_runs_studies() -> None:
