@@ -691,21 +691,38 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
                 if isinstance(callback, CheckpointCallback):
                     callback.save_vecnormalize = True
                     # and, with --save-replay-buffer, an off-policy model's replay buffer (rl-zoo3 saves the final one)
-                    callback.save_replay_buffer = self.save_replay_buffer
+                    callback.save_replay_buffer = callback.save_replay_buffer or self.save_replay_buffer
 
         def _load_pretrained_agent(self, hyperparams: dict[str, Any], env: VecEnv) -> Any:
+            if run.resume_from is None:
+                return super()._load_pretrained_agent(hyperparams, env)
+            # --resume: the checkpoint with the replay buffer saved beside it, not the run's final buffer, which
+            # rl-zoo3 loads with -i when the folder has one (it holds transitions from after the checkpoint)
+            from rl_zoo3.utils import ALGOS
             from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-            model = super()._load_pretrained_agent(hyperparams, env)
-            if run.resume_from is None or not isinstance(model, OffPolicyAlgorithm) or model.replay_buffer is None:
+            for fixed in ("policy", "policy_kwargs"):  # (the checkpoint's own, as rl-zoo3 does for -i)
+                hyperparams.pop(fixed, None)
+            print(f"Loading the checkpoint {run.resume_from}")
+            model = ALGOS[self.algo].load(
+                run.resume_from,
+                env=env,
+                seed=self.seed,
+                tensorboard_log=self.tensorboard_log,
+                verbose=self.verbose,
+                device=self.device,
+                **hyperparams,
+            )
+            if not isinstance(model, OffPolicyAlgorithm):
                 return model
             if run.resume_replay_buffer is not None:
-                model.load_replay_buffer(run.resume_replay_buffer, truncate_last_traj=self.truncate_last_trajectory)
-                print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")
-            elif model.replay_buffer.size() == 0:  # (rl-zoo3 loads a finished run's replay_buffer.pkl, if there is one)
+                # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
+                model.load_replay_buffer(run.resume_replay_buffer, truncate_last_traj=True)
+                print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")  # type: ignore[union-attr]
+            else:
+                hint = "" if self.save_replay_buffer else " (train with --save-replay-buffer to save one with each checkpoint)"
                 print(
-                    f"warning: no replay buffer saved with {run.resume_from} (train with --save-replay-buffer to save "
-                    "one with each checkpoint); the run resumes with an empty one",
+                    f"warning: no replay buffer saved with {run.resume_from}{hint}; the run resumes with an empty one",
                     file=sys.stderr,
                 )
             return model
@@ -904,10 +921,27 @@ def model_path_with_fallback(
     return f"{kind}-{algo}-{env_name}", str(model), str(log_path)
 
 
+#: what a checkpoint may have beside it: ``rl_model_<kind>_<N>_steps.pkl``
+CHECKPOINT_COMPANIONS = ("vecnormalize", "replay_buffer")
+
+
+def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
+    """The files saved beside a checkpoint ``rl_model_<N>_steps.zip``: its VecNormalize statistics and its replay
+    buffer (kind -> path, ``None`` where there is none)."""
+    found: dict[str, str | None] = dict.fromkeys(CHECKPOINT_COMPANIONS)
+    if re.fullmatch(r"rl_model_\d+_steps\.zip", checkpoint.name):
+        for kind in CHECKPOINT_COMPANIONS:
+            candidate = checkpoint.with_name(f"rl_model_{kind}_{_checkpoint_steps(checkpoint)}_steps.pkl")
+            found[kind] = str(candidate) if candidate.is_file() else None
+    return found
+
+
 def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str | None]:
-    """The checkpoint ``--resume`` continues from (a checkpoint zip, or the latest ``rl_model_<N>_steps.zip`` of a run
-    folder), the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``) and its replay buffer
-    (``rl_model_replay_buffer_<N>_steps.pkl``, with ``--save-replay-buffer``), each ``None`` if there is none."""
+    """The checkpoint ``--resume`` continues from (a checkpoint zip, or the latest complete ``rl_model_<N>_steps.zip``
+    of a run folder), the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``) and its
+    replay buffer (``rl_model_replay_buffer_<N>_steps.pkl``, with ``--save-replay-buffer``), each ``None`` if there
+    is none. In a folder, a checkpoint without a file that an earlier checkpoint has beside it (a run killed while
+    saving them) is passed over for the latest one that has them all."""
     if _option(argv, "-i", "--trained-agent"):
         raise CommandLineError("give --resume or -i/--trained-agent, not both")
     if is_tuning(argv):
@@ -917,15 +951,21 @@ def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str
         checkpoints = sorted(path.glob("rl_model_*_steps.zip"), key=_checkpoint_steps)
         if not checkpoints:
             raise CommandLineError(f"--resume: no checkpoint rl_model_<N>_steps.zip in {path} (train with --save-freq)")
-        path = checkpoints[-1]
+        saved = {kind for checkpoint in checkpoints for kind, file in checkpoint_companions(checkpoint).items() if file}
+        complete = [
+            checkpoint for checkpoint in checkpoints if saved <= {k for k, f in checkpoint_companions(checkpoint).items() if f}
+        ]
+        path = complete[-1] if complete else checkpoints[-1]
+        if path != checkpoints[-1]:
+            print(
+                f"--resume: {checkpoints[-1].name} lacks files its run saved beside earlier checkpoints (killed while "
+                f"saving them?): resuming from {path.name}",
+                file=sys.stderr,
+            )
     elif not (path.is_file() and path.suffix == ".zip"):
         raise CommandLineError(f"--resume {resume!r} is neither a run folder nor a model .zip file")
-    beside: dict[str, str | None] = {"vecnormalize": None, "replay_buffer": None}
-    if re.fullmatch(r"rl_model_\d+_steps\.zip", path.name):
-        for kind in beside:
-            candidate = path.with_name(f"rl_model_{kind}_{_checkpoint_steps(path)}_steps.pkl")
-            beside[kind] = str(candidate) if candidate.is_file() else None
-    return str(path), beside["vecnormalize"], beside["replay_buffer"]
+    companions = checkpoint_companions(path)
+    return str(path), companions["vecnormalize"], companions["replay_buffer"]
 
 
 def train(argv: Sequence[str], prog: str) -> None:

@@ -90,3 +90,13 @@ def test_a_replay_buffer_is_saved_atomically(tmp_path: Path) -> None:
     model = DQN("MlpPolicy", "CartPole-v1", buffer_size=500, learning_starts=10).learn(100)
     model.save_replay_buffer(tmp_path / "buffer")
     assert load_from_pkl(tmp_path / "buffer.pkl").size() == 100 and not list(tmp_path.glob(".buffer.*"))
+    before = (tmp_path / "buffer.pkl").read_bytes()
+
+    class Unpicklable:
+        def __reduce__(self):
+            raise RuntimeError("killed halfway")
+
+    model.replay_buffer.observations = [model.replay_buffer.observations, Unpicklable()]  # pickling fails midway
+    with pytest.raises(RuntimeError, match="killed halfway"):
+        model.save_replay_buffer(tmp_path / "buffer.pkl")
+    assert (tmp_path / "buffer.pkl").read_bytes() == before and not list(tmp_path.glob(".buffer.*"))

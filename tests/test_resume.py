@@ -164,8 +164,30 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     # the resumed run's final buffer holds the checkpoint's transitions and its own 200
     assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_2" / "replay_buffer.pkl").size() == 199 + 200
 
-    # no buffer beside the checkpoint (nor the final one, which rl-zoo3 loads with -i when it is in the folder)
+    # no buffer beside the checkpoint: an empty one, not the run's final buffer (which rl-zoo3 loads with -i)
     (first / "rl_model_replay_buffer_400_steps.pkl").unlink()
-    (first / "replay_buffer.pkl").unlink()
+    assert load_from_pkl(first / "replay_buffer.pkl").size() == 400
     output = dqn(500, "--resume", str(first / "rl_model_400_steps.zip"))
     assert "warning: no replay buffer saved with" in output and "resumes with an empty one" in output
+    assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_3" / "replay_buffer.pkl").size() == 100
+
+
+def test_resuming_a_folder_passes_over_a_checkpoint_killed_while_saving_its_companions(tmp_path: Path) -> None:
+    """A checkpoint saved without the files its run saved beside the earlier ones (a kill between the zip and them)
+    is passed over for the latest complete one; a folder that never saved them resumes from its latest checkpoint."""
+    from sb3_pgx.cli import resume_point
+
+    for steps in (100, 200, 300):
+        (tmp_path / f"rl_model_{steps}_steps.zip").touch()
+    assert resume_point(str(tmp_path), []) == (str(tmp_path / "rl_model_300_steps.zip"), None, None)
+    for steps in (100, 200):
+        for kind in ("vecnormalize", "replay_buffer"):
+            (tmp_path / f"rl_model_{kind}_{steps}_steps.pkl").touch()
+    (tmp_path / "rl_model_vecnormalize_300_steps.pkl").touch()  # killed before the replay buffer was written
+    assert resume_point(str(tmp_path), []) == (
+        str(tmp_path / "rl_model_200_steps.zip"),
+        str(tmp_path / "rl_model_vecnormalize_200_steps.pkl"),
+        str(tmp_path / "rl_model_replay_buffer_200_steps.pkl"),
+    )
+    named = resume_point(str(tmp_path / "rl_model_300_steps.zip"), [])  # a checkpoint named outright is taken as it is
+    assert named == (str(tmp_path / "rl_model_300_steps.zip"), str(tmp_path / "rl_model_vecnormalize_300_steps.pkl"), None)

@@ -35,40 +35,22 @@ def replacing(path: pathlib.Path) -> Iterator[pathlib.Path]:
         temporary.unlink(missing_ok=True)
 
 
-def atomic_zip_saver(save: Callable[..., None]) -> Callable[..., None]:
-    """``save_to_zip_file`` that writes a path (not an open file) atomically; SB3 adds ``.zip`` to a path without
-    a suffix, and so does this."""
+def atomic_path_saver(save: Callable[..., None], suffix: str) -> Callable[..., None]:
+    """``save`` (SB3's ``save_to_zip_file`` or ``save_to_pkl``: a target path or open file first) writing a path
+    atomically; an open file is passed on as it is. SB3 adds ``suffix`` to a path without one, and so does this."""
 
-    def save_to_zip_file(save_path: str | pathlib.Path | io.BufferedIOBase, *args: Any, **kwargs: Any) -> None:
-        if not isinstance(save_path, (str, os.PathLike)):
-            save(save_path, *args, **kwargs)
+    def atomic_save(target: str | pathlib.Path | io.BufferedIOBase, *args: Any, **kwargs: Any) -> None:
+        if not isinstance(target, (str, os.PathLike)):
+            save(target, *args, **kwargs)
             return
-        path = pathlib.Path(save_path)
-        path = path if path.suffix else path.with_suffix(".zip")
+        path = pathlib.Path(target)
+        path = path if path.suffix else path.with_suffix(suffix)
         path.parent.mkdir(parents=True, exist_ok=True)
         with replacing(path) as temporary:
             save(temporary, *args, **kwargs)
 
-    save_to_zip_file.__wrapped__ = save  # type: ignore[attr-defined]
-    return save_to_zip_file
-
-
-def atomic_pickle_saver(save: Callable[..., None]) -> Callable[..., None]:
-    """``save_to_pkl`` that writes a path (not an open file) atomically; SB3 adds ``.pkl`` to a path without a
-    suffix, and so does this."""
-
-    def save_to_pkl(path: str | pathlib.Path | io.BufferedIOBase, obj: Any, verbose: int = 0) -> None:
-        if not isinstance(path, (str, os.PathLike)):
-            save(path, obj, verbose)
-            return
-        target = pathlib.Path(path)
-        target = target if target.suffix else target.with_suffix(".pkl")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        with replacing(target) as temporary:
-            save(temporary, obj, verbose)
-
-    save_to_pkl.__wrapped__ = save  # type: ignore[attr-defined]
-    return save_to_pkl
+    atomic_save.__wrapped__ = save  # type: ignore[attr-defined]
+    return atomic_save
 
 
 def atomic_vecnormalize_save(self: Any, save_path: str | pathlib.Path) -> None:
@@ -86,7 +68,7 @@ def install_atomic_saves() -> None:
     import stable_baselines3.common.off_policy_algorithm as off_policy_algorithm
     from stable_baselines3.common.vec_env import VecNormalize
 
-    base_class.save_to_zip_file = atomic_zip_saver(base_class.save_to_zip_file)  # type: ignore[assignment]
-    off_policy_algorithm.save_to_pkl = atomic_pickle_saver(off_policy_algorithm.save_to_pkl)  # type: ignore[assignment]
+    base_class.save_to_zip_file = atomic_path_saver(base_class.save_to_zip_file, ".zip")  # type: ignore[assignment]
+    off_policy_algorithm.save_to_pkl = atomic_path_saver(off_policy_algorithm.save_to_pkl, ".pkl")  # type: ignore[assignment]
     VecNormalize.save = atomic_vecnormalize_save  # type: ignore[method-assign]
     _installed = True
