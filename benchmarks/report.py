@@ -575,9 +575,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.logs is not None:
         records.collect(args.name, args.logs.resolve(), args.records)
     study = study_of(args.name)
-    runs, invocations = load_runs(
-        args.records, args.name, study.run_specs() if study else None, study.runs_from if study else None
-    )
+    runs_from = study.runs_from if study else {}
+    runs, invocations = load_runs(args.records, args.name, study.run_specs() if study else None, runs_from)
     if not any(run.complete for run in runs):
         print(f"no run records in {args.records / args.name}", file=sys.stderr)
         return 1
@@ -607,7 +606,7 @@ def main(argv: list[str] | None = None) -> int:
         args.reference,
         random_scores,
         references,
-        study.runs_from if study else None,
+        runs_from,
     )
     markdown_path.write_text(markdown)
     snippet = args.out / SNIPPETS / f"{args.name}.md"

@@ -24,8 +24,9 @@ A study file names what is compared and how::
 
 A variant written ``ppg: {runs_from: ppg_minatar}`` is another study's variant of the same label, and its runs are
 that study's: they are trained once, by that study, and both reports read their records. It takes the other study's
-algorithm, file and overrides; the budget and the evaluation must be the same in both studies, and its envs and seeds
-must be some of the other study's (an ablation whose reference is the main comparison's run).
+algorithm, file and overrides; the budget, the evaluation and ``after_run`` must be the same in both studies, its envs
+and seeds must be some of the other study's, and the study's report must be ``comparison`` (an ablation whose
+reference is the main comparison's run).
 
 Override values are Python expressions without spaces, as for rl-zoo3's ``--hyperparams`` (``"'gradient'"`` is a
 string); ``env_overrides`` adds overrides for one env's runs. Paths are relative to the repository's root.
@@ -342,7 +343,7 @@ def _only_envs(data: dict[str, Any], label: str, where: str, envs: list[str]) ->
 
 def _with_settings_of_runs_from(study: Study, folder: Path, where: str) -> Study:
     """``study`` with each ``runs_from`` variant given the settings of that study's variant of the same label, after
-    checking that those runs are runs of ``study`` too (budget, evaluation, envs and seeds)."""
+    checking that those runs are runs of ``study`` too (budget, evaluation, after_run, envs and seeds)."""
     variants = []
     for variant in study.variants:
         if variant.runs_from is None:

@@ -514,10 +514,13 @@ class TrainingRun:
     log_formats: list[str] = field(default_factory=list)  # --log-formats: SB3 logger outputs in the run folder
     check_finite: str = "error"  # --check-finite: what a NaN or infinite observation or reward does
     resume_from: str | None = None  # --resume: the checkpoint training continues from
-    resume_statistics: str | None = None  # and the VecNormalize statistics saved with it
-    resume_replay_buffer: str | None = None  # and the replay buffer saved with it (--save-replay-buffer)
     optimizing: bool = False  # -optimize: trials, not one training run
     bounds: dict[str, Any] = field(default_factory=dict)  # --bound: narrower sampler ranges, name -> SearchBound
+
+    def resumed(self, kind: str) -> str | None:
+        """The file of ``kind`` (``"vecnormalize"``, ``"replay_buffer"``) saved beside the checkpoint the run resumes
+        from, if any."""
+        return None if self.resume_from is None else checkpoint_companions(Path(self.resume_from))[kind]
 
 
 def _only_empty_logs(folder: Path) -> bool:
@@ -669,7 +672,8 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
 
             # below VecNormalize: an infinite reward would otherwise spoil its running variance first
             env = CheckFinite(env, repr(self.env_name.gym_id), run.check_finite)
-            if run.resume_statistics is None:
+            statistics = run.resumed("vecnormalize")
+            if statistics is None:
                 if run.resume_from is not None and self.normalize and not eval_env:
                     print(
                         f"warning: no VecNormalize statistics saved with {run.resume_from}; the run's final ones "
@@ -678,7 +682,7 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
                     )
                 return super()._maybe_normalize(env, eval_env)
             # the statistics of the checkpoint (rl-zoo3 would look for the final ones of the run, if any)
-            normalized = VecNormalize.load(run.resume_statistics, env)
+            normalized = VecNormalize.load(statistics, env)
             if eval_env:
                 normalized.training = normalized.norm_reward = False
             return normalized
@@ -715,9 +719,9 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             )
             if not isinstance(model, OffPolicyAlgorithm):
                 return model
-            if run.resume_replay_buffer is not None:
+            if (buffer := run.resumed("replay_buffer")) is not None:
                 # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
-                model.load_replay_buffer(run.resume_replay_buffer, truncate_last_traj=True)
+                model.load_replay_buffer(buffer, truncate_last_traj=True)
                 print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")  # type: ignore[union-attr]
             else:
                 hint = "" if self.save_replay_buffer else " (train with --save-replay-buffer to save one with each checkpoint)"
@@ -936,12 +940,11 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
     return found
 
 
-def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str | None]:
-    """The checkpoint ``--resume`` continues from (a checkpoint zip, or the latest complete ``rl_model_<N>_steps.zip``
-    of a run folder), the VecNormalize statistics saved with it (``rl_model_vecnormalize_<N>_steps.pkl``) and its
-    replay buffer (``rl_model_replay_buffer_<N>_steps.pkl``, with ``--save-replay-buffer``), each ``None`` if there
-    is none. In a folder, a checkpoint without a file that an earlier checkpoint has beside it (a run killed while
-    saving them) is passed over for the latest one that has them all."""
+def resume_point(resume: str, argv: Sequence[str]) -> str:
+    """The checkpoint ``--resume`` continues from: a checkpoint zip, or the latest complete ``rl_model_<N>_steps.zip``
+    of a run folder (its :func:`checkpoint_companions` are what it resumes with). In a folder, a checkpoint without a
+    file that an earlier checkpoint has beside it (a run killed while saving them) is passed over for the latest one
+    that has them all."""
     if _option(argv, "-i", "--trained-agent"):
         raise CommandLineError("give --resume or -i/--trained-agent, not both")
     if is_tuning(argv):
@@ -951,11 +954,9 @@ def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str
         checkpoints = sorted(path.glob("rl_model_*_steps.zip"), key=_checkpoint_steps)
         if not checkpoints:
             raise CommandLineError(f"--resume: no checkpoint rl_model_<N>_steps.zip in {path} (train with --save-freq)")
-        saved = {kind for checkpoint in checkpoints for kind, file in checkpoint_companions(checkpoint).items() if file}
-        complete = [
-            checkpoint for checkpoint in checkpoints if saved <= {k for k, f in checkpoint_companions(checkpoint).items() if f}
-        ]
-        path = complete[-1] if complete else checkpoints[-1]
+        beside = {checkpoint: {k for k, f in checkpoint_companions(checkpoint).items() if f} for checkpoint in checkpoints}
+        saved = set().union(*beside.values())
+        path = next((checkpoint for checkpoint in reversed(checkpoints) if beside[checkpoint] >= saved), checkpoints[-1])
         if path != checkpoints[-1]:
             print(
                 f"--resume: {checkpoints[-1].name} lacks files its run saved beside earlier checkpoints (killed while "
@@ -964,8 +965,7 @@ def resume_point(resume: str, argv: Sequence[str]) -> tuple[str, str | None, str
             )
     elif not (path.is_file() and path.suffix == ".zip"):
         raise CommandLineError(f"--resume {resume!r} is neither a run folder nor a model .zip file")
-    companions = checkpoint_companions(path)
-    return str(path), companions["vecnormalize"], companions["replay_buffer"]
+    return str(path)
 
 
 def train(argv: Sequence[str], prog: str) -> None:
@@ -979,7 +979,7 @@ def train(argv: Sequence[str], prog: str) -> None:
 
     argv, check_finite = split_option(argv, "--check-finite", CHECK_FINITE_MODES)
     argv, resume = split_option(argv, "--resume")
-    resume_from, resume_statistics, resume_replay_buffer = (None, None, None) if resume is None else resume_point(resume, argv)
+    resume_from = None if resume is None else resume_point(resume, argv)
     if resume_from is not None:
         argv = [*argv, "-i", resume_from]
     check_train_arguments(argv)
@@ -991,8 +991,6 @@ def train(argv: Sequence[str], prog: str) -> None:
         log_formats=log_formats,
         check_finite=check_finite or "error",
         resume_from=resume_from,
-        resume_statistics=resume_statistics,
-        resume_replay_buffer=resume_replay_buffer,
     )
     manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager_class(run)  # type: ignore[misc]

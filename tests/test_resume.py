@@ -175,19 +175,25 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
 def test_resuming_a_folder_passes_over_a_checkpoint_killed_while_saving_its_companions(tmp_path: Path) -> None:
     """A checkpoint saved without the files its run saved beside the earlier ones (a kill between the zip and them)
     is passed over for the latest complete one; a folder that never saved them resumes from its latest checkpoint."""
-    from sb3_pgx.cli import resume_point
+    from sb3_pgx.cli import checkpoint_companions, resume_point
+
+    def resume_with(folder_or_zip: Path) -> tuple[str, str | None, str | None]:
+        """The checkpoint --resume picks and the statistics and replay buffer it resumes with."""
+        checkpoint = resume_point(str(folder_or_zip), [])
+        companions = checkpoint_companions(Path(checkpoint))
+        return checkpoint, companions["vecnormalize"], companions["replay_buffer"]
 
     for steps in (100, 200, 300):
         (tmp_path / f"rl_model_{steps}_steps.zip").touch()
-    assert resume_point(str(tmp_path), []) == (str(tmp_path / "rl_model_300_steps.zip"), None, None)
+    assert resume_with(tmp_path) == (str(tmp_path / "rl_model_300_steps.zip"), None, None)
     for steps in (100, 200):
         for kind in ("vecnormalize", "replay_buffer"):
             (tmp_path / f"rl_model_{kind}_{steps}_steps.pkl").touch()
     (tmp_path / "rl_model_vecnormalize_300_steps.pkl").touch()  # killed before the replay buffer was written
-    assert resume_point(str(tmp_path), []) == (
+    assert resume_with(tmp_path) == (
         str(tmp_path / "rl_model_200_steps.zip"),
         str(tmp_path / "rl_model_vecnormalize_200_steps.pkl"),
         str(tmp_path / "rl_model_replay_buffer_200_steps.pkl"),
     )
-    named = resume_point(str(tmp_path / "rl_model_300_steps.zip"), [])  # a checkpoint named outright is taken as it is
+    named = resume_with(tmp_path / "rl_model_300_steps.zip")  # a checkpoint named outright is taken as it is
     assert named == (str(tmp_path / "rl_model_300_steps.zip"), str(tmp_path / "rl_model_vecnormalize_300_steps.pkl"), None)
