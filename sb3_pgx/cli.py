@@ -722,6 +722,7 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             if (buffer := run.resumed("replay_buffer")) is not None:
                 # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
                 model.load_replay_buffer(buffer, truncate_last_traj=True)
+                check_resumed_replay_buffer(model, buffer)
                 print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")  # type: ignore[union-attr]
             else:
                 hint = "" if self.save_replay_buffer else " (train with --save-replay-buffer to save one with each checkpoint)"
@@ -938,6 +939,19 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
             candidate = checkpoint.with_name(f"rl_model_{kind}_{_checkpoint_steps(checkpoint)}_steps.pkl")
             found[kind] = str(candidate) if candidate.is_file() else None
     return found
+
+
+def check_resumed_replay_buffer(model: Any, path: str) -> None:
+    """Refuse a checkpoint's replay buffer that does not fit the resumed run: one filled by another number of envs
+    cannot take this run's transitions, and one of another size would silently keep its own."""
+    buffer = model.replay_buffer
+    n_envs, wanted = model.n_envs, max(model.buffer_size // model.n_envs, 1)  # (SB3's per-env length)
+    if buffer.n_envs != n_envs or buffer.buffer_size != wanted:
+        raise CommandLineError(
+            f"the replay buffer {path} was made for n_envs={buffer.n_envs} and buffer_size="
+            f"{buffer.buffer_size * buffer.n_envs}, this run has n_envs={n_envs} and buffer_size={model.buffer_size}: "
+            "resume with the checkpoint's n_envs and buffer_size"
+        )
 
 
 def resume_point(resume: str, argv: Sequence[str]) -> str:

@@ -145,12 +145,12 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     ``--resume`` loads it with the model; without one the resumed run says that its buffer starts empty."""
     from stable_baselines3.common.save_util import load_from_pkl
 
-    def dqn(steps: int, *extra: str) -> str:
+    def dqn(steps: int, *extra: str, returncode: int = 0) -> str:
         command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", "dqn", "--env", "CartPole-v1", "-n", str(steps)]
         command += ["--seed", "0", "--save-freq", "200", "-f", "logs", "--save-replay-buffer", "-params"]
         command += ["learning_starts:50", "train_freq:1", "gradient_steps:1", *extra]
         done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
-        assert done.returncode == 0, done.stderr[-3000:]
+        assert done.returncode == returncode, done.stderr[-3000:]
         return done.stdout + done.stderr
 
     dqn(400)
@@ -163,6 +163,12 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     assert "Loaded the checkpoint's replay buffer: 199 transitions" in output
     # the resumed run's final buffer holds the checkpoint's transitions and its own 200
     assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_2" / "replay_buffer.pkl").size() == 199 + 200
+
+    # a buffer of another size or number of envs than the resumed run's: one line naming both, exit code 2
+    for changed in ("buffer_size:5000", "n_envs:2"):
+        output = dqn(400, changed, "--resume", str(first / "rl_model_200_steps.zip"), returncode=2)
+        assert "rl_model_replay_buffer_200_steps.pkl was made for n_envs=1 and buffer_size=" in output, output[-2000:]
+        assert "Traceback" not in output
 
     # no buffer beside the checkpoint: an empty one, not the run's final buffer (which rl-zoo3 loads with -i)
     (first / "rl_model_replay_buffer_400_steps.pkl").unlink()
