@@ -172,7 +172,8 @@ def load_runs(
 ) -> tuple[list[RunResult], list[dict[str, Any]]]:
     """The study's runs and its runner invocations: every run of ``planned`` (the study file's) or, without it, every
     run a runner invocation requested, and every recorded run; a run without a record is listed as missing.
-    ``runs_from`` (variant label -> study) names the variants whose planned runs are recorded under another study."""
+    ``runs_from`` (variant label -> study) names the variants whose planned runs are recorded under another study;
+    that study's invocations, which trained them, follow the study's own, each with its ``"study"``."""
     recorded, invocations = records.load(records_dir, name)
     recorded += records.load_runs_from(records_dir, runs_from or {}, planned or [])
     runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
@@ -180,6 +181,8 @@ def load_runs(
     for spec in [*(planned or []), *requested]:
         runs.setdefault(spec, RunResult.missing(spec))
     order = list(dict.fromkeys([*(planned or []), *requested, *runs]))
+    for other in sorted(set((runs_from or {}).values())):
+        invocations += [{**invocation, "study": other} for invocation in records.load(records_dir, other)[1]]
     return [runs[spec] for spec in order], invocations
 
 
@@ -373,11 +376,16 @@ def invoked_from(invocation: dict[str, Any]) -> str:
     return f"cwd {grid.portable_path(invocation['cwd'])}" if invocation.get("cwd") else "cwd unknown"
 
 
+def borrowed(invocation: dict[str, Any]) -> str:
+    """What a comment on another study's invocation says: whose runs it trained."""
+    return f"; from study `{invocation['study']}`" if "study" in invocation else ""
+
+
 def describe_commands(invocations: list[dict[str, Any]], runs: list[RunResult]) -> list[str]:
     lines = ["## Commands", ""]
     if invocations:
         lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
-        lines += [f"{inv['command']}  # {inv.get('date', '')}, {invoked_from(inv)}" for inv in invocations]
+        lines += [f"{inv['command']}  # {inv.get('date', '')}, {invoked_from(inv)}{borrowed(inv)}" for inv in invocations]
         lines += ["```", ""]
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})
         jobs = sorted({str(inv.get("jobs")) for inv in invocations})

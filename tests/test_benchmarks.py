@@ -770,6 +770,19 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path, monkeypa
         "a", records_dir / "a", [], runs, table, thresholds, {}, "ppg", None, None, loaded.runs_from
     )
     assert "The runs of `ppg` are study `main`'s, trained once for both (records in `" in markdown
+    # the invocations that trained the borrowed runs are listed too (machine and --jobs), without adding their runs
+    grid_module = benchmark_module("grid")
+    own = {"command": "python -m benchmarks run a", "date": "2026-01-02", "machine": "M1", "jobs": 1, "runs": []}
+    other = {"command": "python -m benchmarks run main --jobs 2", "date": "2026-01-01", "machine": "M2", "jobs": 2}
+    other["runs"] = [{"algo": "ppo", "env": "E1", "seed": 0}]
+    grid_module.write_json(records_dir / "a" / grid_module.GRID_FILE, {"name": "a", "invocations": [own]})
+    grid_module.write_json(records_dir / "main" / grid_module.GRID_FILE, {"name": "main", "invocations": [other]})
+    runs, invocations = report.load_runs(records_dir, "a", loaded.run_specs(), loaded.runs_from)
+    assert [run.spec.algo for run in runs].count("ppo") == 0
+    assert [inv.get("study") for inv in invocations] == [None, "main"]
+    commands = "\n".join(report.describe_commands(invocations, runs))
+    assert "python -m benchmarks run main --jobs 2  # 2026-01-01, " in commands and "; from study `main`" in commands
+    assert "Machine: M1; M2; parallel runs (`--jobs`): 1, 2." in commands
     # a record is borrowed from the study its variant names only, whatever other borrowed studies hold
     records, ppo_e1 = benchmark_module("records"), benchmark_module("grid").RunSpec("ppo", "E1", 0)
     write_finished_run(logs / "b", "ppg", "E1", 0, (0.0, 9.0), {"n_timesteps": 1000})
