@@ -215,10 +215,8 @@ def disturbances(out: Path, n_paths: int, first_seed: int) -> int:
         per_path = evaluation(FixedGainsPolicy.for_env, GAINS_ENV, {"disturbances": value, "observation": "rich"}, seeds)
         summary = seed_summary(per_path["per_path"])
         nominal = summary["mean_e"] if nominal is None else nominal
-        rows.append(
-            f"| {name} | {summary['completed']:.0%} | {100 * summary['mean_e']:.2f} | {summary['mean_e'] / nominal:.2f}x"
-            f" | {100 * summary['max_e']:.1f} | {summary['effort']:.3f} |"
-        )
+        cells = [cell([summary], "completed"), cell([summary], "mean_e"), f"{summary['mean_e'] / nominal:.2f}x"]
+        rows.append("| " + " | ".join([name, *cells, cell([summary], "max_e"), cell([summary], "effort")]) + " |")
         print(rows[-1], flush=True)
     lines = [
         "# path_following_disturbances: where the fixed gains' error under the realistic preset comes from",
@@ -257,6 +255,21 @@ def fmt(values: list[float], scale: float = 1.0, digits: int = 2, unit: str = ""
     array = np.asarray(values) * scale
     text = f"{array.mean():.{digits}f}{unit}"
     return text + (f" ± {array.std():.{digits}f}" if len(array) > 1 else "")
+
+
+#: how the tables show each metric of :func:`seed_summary`: (scale, digits, unit); errors in cm
+METRIC_FORMATS = {
+    "completed": (100, 0, "%"),
+    "mean_e": (100, 2, ""),
+    "max_e": (100, 1, ""),
+    "effort": (1, 3, ""),
+    "collisions": (100, 0, "%"),
+}
+
+
+def cell(summaries: list[dict[str, float]], metric: str) -> str:
+    """A table cell: ``metric`` as mean ± std over ``summaries`` (one per training seed; one for a controller)."""
+    return fmt([summary[metric] for summary in summaries], *METRIC_FORMATS[metric])
 
 
 def report(name: str, records: Path, out: Path) -> int:
@@ -353,11 +366,7 @@ def row(
         label,
         env,
         str(seeds) if seeds is not None else "—",
-        fmt([s["completed"] for s in summaries], 100, 0, "%"),
-        fmt([s["mean_e"] for s in summaries], 100),
-        fmt([s["max_e"] for s in summaries], 100, 1),
-        fmt([s["effort"] for s in summaries], 1, 3),
-        fmt([s["collisions"] for s in summaries], 100, 0, "%"),
+        *(cell(summaries, metric) for metric in METRIC_FORMATS),
         f"{mean_e / fixed:.2f}x" if fixed else "—",
         f"{mean_e / best:.2f}x" if best else "—",
     ]
