@@ -8,7 +8,8 @@ Subcommands:
 
 * ``evaluate-run RUN_FOLDER``: drives the final model of a finished run (``<env>.zip``) over ``--n-paths`` paths,
   reset seeds ``--first-seed`` and up (100000: never a training reset, which rl-zoo3 seeds from the run seed), on
-  the env the run trained on with its ``env_kwargs``; writes ``RUN_FOLDER/after_run.json`` (per-path completion,
+  the env the run trained on with its ``env_kwargs`` (a run trained with ``normalize`` with its VecNormalize
+  statistics applied to the observations); writes ``RUN_FOLDER/after_run.json`` (per-path completion,
   mean and max cross-track error, effort, collision, and the trajectories of the first two paths), which the run
   record keeps. The runner calls it after each finished run of a study with ``after_run``.
 * ``controllers --study NAME``: the classical controllers (pure pursuit and the PID on ``PathFollowing-v0``, the
@@ -117,7 +118,7 @@ def run_env_kwargs(exp_dir: Path) -> dict[str, Any]:
 def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
     """Drive the final model of the trained run in ``folder`` (the runner's: ``run.json`` and rl-zoo3's experiment
     folder) over the held-out paths; write ``after_run.json`` there."""
-    from sb3_pgx.evaluate import load_model
+    from sb3_pgx.evaluate import EvaluationError, find_vecnormalize, load_model
 
     run = json.loads((folder / grid.RUN_FILE).read_text())
     exp_dir = grid.experiment_dir(folder, run["algo"])
@@ -125,19 +126,53 @@ def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
         print(f"{folder}: no rl-zoo3 experiment folder", file=sys.stderr)
         return 1
     config = grid.read_zoo_yaml(exp_dir, "config.yml")
-    if config.get("normalize") or config.get("env_wrapper") or config.get("frame_stack"):
-        # the evaluation drives the bare env: a model trained behind VecNormalize or wrappers would be misjudged
-        print(f"{folder}: trained with normalize/env_wrapper/frame_stack, which evaluate-run does not apply", file=sys.stderr)
+    if config.get("env_wrapper") or config.get("frame_stack"):
+        # the evaluation drives the bare env: a model trained behind wrappers would be misjudged
+        print(f"{folder}: trained with env_wrapper/frame_stack, which evaluate-run does not apply", file=sys.stderr)
         return 1
-    model, _ = load_model(exp_dir / f"{run['env']}.zip")
-    seeds = list(range(first_seed, first_seed + n_paths))
+    model_path = exp_dir / f"{run['env']}.zip"
+    model, _ = load_model(model_path)
     env_kwargs = {**run_env_kwargs(exp_dir), "warmup_episodes": 0}  # held-out paths, not goal-reaching warm-ups
-    result = evaluation(lambda env: model, run["env"], env_kwargs, seeds)
+    policy: Any = model
+    if config.get("normalize"):
+        try:
+            statistics = find_vecnormalize(model_path, run["env"])
+            if statistics is None:
+                raise EvaluationError(f"no VecNormalize statistics beside {model_path}, which trained with normalize")
+            policy = NormalizedObservations(model, load_statistics(statistics, run["env"], env_kwargs))
+        except EvaluationError as error:
+            print(f"{folder}: {error}", file=sys.stderr)
+            return 1
+    seeds = list(range(first_seed, first_seed + n_paths))
+    result = evaluation(lambda env: policy, run["env"], env_kwargs, seeds)
     (folder / AFTER_RUN_FILE).write_text(json.dumps(result))
     success = np.mean(result["per_path"]["success"])
     error = np.mean(result["per_path"]["mean_cross_track"])
     print(f"{folder.name}: {n_paths} paths, completed {success:.0%}, mean cross-track error {100 * error:.2f} cm")
     return 0
+
+
+def load_statistics(path: Path, env_id: str, env_kwargs: dict[str, Any]) -> Any:
+    """A run's VecNormalize statistics, frozen, checked against the env it is evaluated on."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from sb3_pgx.evaluate import load_vecnormalize
+
+    venv = DummyVecEnv([lambda: gym.make(env_id, **env_kwargs)])
+    statistics = load_vecnormalize(path, venv, env_id)
+    venv.close()
+    return statistics
+
+
+class NormalizedObservations:
+    """A model trained behind VecNormalize, driven on the bare env: each observation normalised with the run's
+    statistics before ``predict`` (rewards are the env's own, as the metrics need)."""
+
+    def __init__(self, model: Any, statistics: Any) -> None:
+        self.model, self.statistics = model, statistics
+
+    def predict(self, observation: np.ndarray, **kwargs: Any) -> tuple[np.ndarray, Any]:
+        return self.model.predict(self.statistics.normalize_obs(observation), **kwargs)
 
 
 CLASSICAL = {

@@ -116,3 +116,21 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
     assert (results / "pf_paths_kinematic-realistic.png").stat().st_size > 0
     headline = (results / "snippets" / "pf_paths.md").read_text()
     assert headline.startswith("`kinematic-realistic`: `ddpg` on PathFollowing-v0 ") and "the fixed tuned gains'" in headline
+
+    # a run trained behind VecNormalize is driven with its statistics; without them it is refused, with the reason
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    import sb3_pgx.envs  # noqa: F401  (registers the envs)
+
+    (experiment / "PathFollowing-v0" / "config.yml").write_text("env_kwargs:\n  disturbances: realistic\nnormalize: true\n")
+    refused = subprocess.run(
+        [sys.executable, str(script), "evaluate-run", str(run), "--n-paths", "2"], capture_output=True, text=True, timeout=600
+    )
+    assert refused.returncode == 1 and "no VecNormalize statistics beside" in refused.stderr, refused.stderr[-2000:]
+    statistics = VecNormalize(DummyVecEnv([lambda: gym.make("PathFollowing-v0", disturbances="realistic")]))
+    statistics.obs_rms.mean[:] = 100.0  # far from any observation: every normalised one clipped to -10
+    statistics.save(str(experiment / "PathFollowing-v0" / "vecnormalize.pkl"))
+    assert "2 paths, completed" in benchmark("evaluate-run", str(run), "--n-paths", "2")
+    normalized = json.loads((run / "after_run.json").read_text())
+    assert normalized["per_path"]["mean_cross_track"] != after["per_path"]["mean_cross_track"]
