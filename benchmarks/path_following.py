@@ -8,8 +8,8 @@ Subcommands:
 
 * ``evaluate-run RUN_FOLDER``: drives the final model of a finished run (``<env>.zip``) over ``--n-paths`` paths,
   reset seeds ``--first-seed`` and up (100000: never a training reset, which rl-zoo3 seeds from the run seed), on
-  the env the run trained on with its ``env_kwargs`` (a run trained with ``normalize`` with its VecNormalize
-  statistics applied to the observations); writes ``RUN_FOLDER/after_run.json`` (per-path completion,
+  the env the run trained on with its ``env_kwargs`` (for a run trained with ``normalize``, the observations are
+  normalised with its final VecNormalize statistics); writes ``RUN_FOLDER/after_run.json`` (per-path completion,
   mean and max cross-track error, effort, collision, and the trajectories of the first two paths), which the run
   record keeps. The runner calls it after each finished run of a study with ``after_run``.
 * ``controllers --study NAME``: the classical controllers (pure pursuit and the PID on ``PathFollowing-v0``, the
@@ -118,7 +118,7 @@ def run_env_kwargs(exp_dir: Path) -> dict[str, Any]:
 def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
     """Drive the final model of the trained run in ``folder`` (the runner's: ``run.json`` and rl-zoo3's experiment
     folder) over the held-out paths; write ``after_run.json`` there."""
-    from sb3_pgx.evaluate import EvaluationError, find_vecnormalize, load_model
+    from sb3_pgx.evaluate import EvaluationError, load_model
 
     run = json.loads((folder / grid.RUN_FILE).read_text())
     exp_dir = grid.experiment_dir(folder, run["algo"])
@@ -135,10 +135,8 @@ def evaluate_run(folder: Path, n_paths: int, first_seed: int) -> int:
     env_kwargs = {**run_env_kwargs(exp_dir), "warmup_episodes": 0}  # held-out paths, not goal-reaching warm-ups
     policy: Any = model
     if config.get("normalize"):
-        try:
-            statistics = find_vecnormalize(model_path, run["env"])
-            if statistics is None:
-                raise EvaluationError(f"no VecNormalize statistics beside {model_path}, which trained with normalize")
+        try:  # (the final model's statistics, where rl-zoo3 saves them; not a checkpoint's)
+            statistics = exp_dir / run["env"] / "vecnormalize.pkl"
             policy = NormalizedObservations(model, load_statistics(statistics, run["env"], env_kwargs))
         except EvaluationError as error:
             print(f"{folder}: {error}", file=sys.stderr)
@@ -159,9 +157,10 @@ def load_statistics(path: Path, env_id: str, env_kwargs: dict[str, Any]) -> Any:
     from sb3_pgx.evaluate import load_vecnormalize
 
     venv = DummyVecEnv([lambda: gym.make(env_id, **env_kwargs)])
-    statistics = load_vecnormalize(path, venv, env_id)
-    venv.close()
-    return statistics
+    try:
+        return load_vecnormalize(path, venv, env_id)
+    finally:
+        venv.close()  # (normalising an observation does not need it)
 
 
 class NormalizedObservations:

@@ -173,7 +173,7 @@ def load_runs(
     """The study's runs and its runner invocations: every run of ``planned`` (the study file's) or, without it, every
     run a runner invocation requested, and every recorded run; a run without a record is listed as missing.
     ``runs_from`` (variant label -> study) names the variants whose planned runs are recorded under another study;
-    that study's invocations, which trained them, follow the study's own, each with its ``"study"``."""
+    the invocations of that study that trained some of them follow the study's own, each with its ``"study"``."""
     recorded, invocations = records.load(records_dir, name)
     recorded += records.load_runs_from(records_dir, runs_from or {}, planned or [])
     runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
@@ -182,7 +182,10 @@ def load_runs(
         runs.setdefault(spec, RunResult.missing(spec))
     order = list(dict.fromkeys([*(planned or []), *requested, *runs]))
     for other in sorted(set((runs_from or {}).values())):
-        invocations += [{**invocation, "study": other} for invocation in records.load(records_dir, other)[1]]
+        borrowed_runs = {spec for spec in planned or [] if (runs_from or {}).get(spec.algo) == other}
+        for invocation in (grid.read_json(records_dir / other / grid.GRID_FILE) or {}).get("invocations", []):
+            if {RunSpec.from_dict(run) for run in invocation.get("runs", [])} & borrowed_runs:
+                invocations.append({**invocation, "study": other})
     return [runs[spec] for spec in order], invocations
 
 
@@ -384,7 +387,9 @@ def borrowed(invocation: dict[str, Any]) -> str:
 def describe_commands(invocations: list[dict[str, Any]], runs: list[RunResult]) -> list[str]:
     lines = ["## Commands", ""]
     if invocations:
-        lines += ["Runner invocations (`benchmarks/run.py`, in order; finished runs are skipped when resuming):", "", "```sh"]
+        then = ", then those of the studies whose runs this one borrows" if any("study" in i for i in invocations) else ""
+        lines += [f"Runner invocations (`benchmarks/run.py`, in order{then}; finished runs are skipped when resuming):"]
+        lines += ["", "```sh"]
         lines += [f"{inv['command']}  # {inv.get('date', '')}, {invoked_from(inv)}{borrowed(inv)}" for inv in invocations]
         lines += ["```", ""]
         machines = sorted({inv["machine"] for inv in invocations if inv.get("machine")})

@@ -703,6 +703,7 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             # --resume: the checkpoint with the replay buffer saved beside it, not the run's final buffer, which
             # rl-zoo3 loads with -i when the folder has one (it holds transitions from after the checkpoint)
             from rl_zoo3.utils import ALGOS
+            from stable_baselines3 import HerReplayBuffer
             from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
             for fixed in ("policy", "policy_kwargs"):  # (the checkpoint's own, as rl-zoo3 does for -i)
@@ -720,9 +721,11 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             if not isinstance(model, OffPolicyAlgorithm):
                 return model
             if (buffer := run.resumed("replay_buffer")) is not None:
-                # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
-                model.load_replay_buffer(buffer, truncate_last_traj=True)
+                model.load_replay_buffer(buffer, truncate_last_traj=False)
                 check_resumed_replay_buffer(model, buffer)
+                if isinstance(model.replay_buffer, HerReplayBuffer):
+                    # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
+                    model.replay_buffer.truncate_last_trajectory()
                 print(f"Loaded the checkpoint's replay buffer: {model.replay_buffer.size()} transitions")  # type: ignore[union-attr]
             else:
                 hint = "" if self.save_replay_buffer else " (train with --save-replay-buffer to save one with each checkpoint)"
@@ -948,9 +951,9 @@ def check_resumed_replay_buffer(model: Any, path: str) -> None:
     n_envs, wanted = model.n_envs, max(model.buffer_size // model.n_envs, 1)  # (SB3's per-env length)
     if buffer.n_envs != n_envs or buffer.buffer_size != wanted:
         raise CommandLineError(
-            f"the replay buffer {path} was made for n_envs={buffer.n_envs} and buffer_size="
-            f"{buffer.buffer_size * buffer.n_envs}, this run has n_envs={n_envs} and buffer_size={model.buffer_size}: "
-            "resume with the checkpoint's n_envs and buffer_size"
+            f"the replay buffer {path} holds {buffer.buffer_size} transitions per env for n_envs={buffer.n_envs}; this"
+            f" run has n_envs={n_envs} and buffer_size={model.buffer_size} ({wanted} per env): resume with the"
+            " checkpoint's n_envs and buffer_size"
         )
 
 

@@ -770,17 +770,21 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path, monkeypa
         "a", records_dir / "a", [], runs, table, thresholds, {}, "ppg", None, None, loaded.runs_from
     )
     assert "The runs of `ppg` are study `main`'s, trained once for both (records in `" in markdown
-    # the invocations that trained the borrowed runs are listed too (machine and --jobs), without adding their runs
+    # the invocations that trained the borrowed runs are listed too (machine and --jobs), without adding their runs;
+    # the other study's invocations that trained none of them are not
     grid_module = benchmark_module("grid")
     own = {"command": "python -m benchmarks run a", "date": "2026-01-02", "machine": "M1", "jobs": 1, "runs": []}
     other = {"command": "python -m benchmarks run main --jobs 2", "date": "2026-01-01", "machine": "M2", "jobs": 2}
-    other["runs"] = [{"algo": "ppo", "env": "E1", "seed": 0}]
+    other["runs"] = [{"algo": "ppo", "env": "E1", "seed": 0}, {"algo": "ppg", "env": "E1", "seed": 1}]
+    unrelated = {"command": "python -m benchmarks run main --variants ppo", "machine": "M3", "jobs": 3}
+    unrelated["runs"] = [{"algo": "ppo", "env": "E2", "seed": 0}]
     grid_module.write_json(records_dir / "a" / grid_module.GRID_FILE, {"name": "a", "invocations": [own]})
-    grid_module.write_json(records_dir / "main" / grid_module.GRID_FILE, {"name": "main", "invocations": [other]})
+    grid_module.write_json(records_dir / "main" / grid_module.GRID_FILE, {"invocations": [other, unrelated]})
     runs, invocations = report.load_runs(records_dir, "a", loaded.run_specs(), loaded.runs_from)
     assert [run.spec.algo for run in runs].count("ppo") == 0
-    assert [inv.get("study") for inv in invocations] == [None, "main"]
+    assert [(inv.get("study"), inv["machine"]) for inv in invocations] == [(None, "M1"), ("main", "M2")]
     commands = "\n".join(report.describe_commands(invocations, runs))
+    assert "(`benchmarks/run.py`, in order, then those of the studies whose runs this one borrows;" in commands
     assert "python -m benchmarks run main --jobs 2  # 2026-01-01, " in commands and "; from study `main`" in commands
     assert "Machine: M1; M2; parallel runs (`--jobs`): 1, 2." in commands
     # a record is borrowed from the study its variant names only, whatever other borrowed studies hold

@@ -127,10 +127,12 @@ def test_path_following_examples_and_benchmark_evaluation(tmp_path):
     refused = subprocess.run(
         [sys.executable, str(script), "evaluate-run", str(run), "--n-paths", "2"], capture_output=True, text=True, timeout=600
     )
-    assert refused.returncode == 1 and "no VecNormalize statistics beside" in refused.stderr, refused.stderr[-2000:]
+    missing = f"no VecNormalize statistics file at {experiment / 'PathFollowing-v0' / 'vecnormalize.pkl'}"
+    assert refused.returncode == 1 and missing in refused.stderr, refused.stderr[-2000:]
     statistics = VecNormalize(DummyVecEnv([lambda: gym.make("PathFollowing-v0", disturbances="realistic")]))
     statistics.obs_rms.mean[:] = 100.0  # far from any observation: every normalised one clipped to -10
     statistics.save(str(experiment / "PathFollowing-v0" / "vecnormalize.pkl"))
+    statistics.close()
     assert "2 paths, completed" in benchmark("evaluate-run", str(run), "--n-paths", "2")
     normalized = json.loads((run / "after_run.json").read_text())
     assert normalized["per_path"]["mean_cross_track"] != after["per_path"]["mean_cross_track"]

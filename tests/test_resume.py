@@ -167,7 +167,8 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     # a buffer of another size or number of envs than the resumed run's: one line naming both, exit code 2
     for changed in ("buffer_size:5000", "n_envs:2"):
         output = dqn(400, changed, "--resume", str(first / "rl_model_200_steps.zip"), returncode=2)
-        assert "rl_model_replay_buffer_200_steps.pkl was made for n_envs=1 and buffer_size=" in output, output[-2000:]
+        message = "rl_model_replay_buffer_200_steps.pkl holds 100000 transitions per env for n_envs=1; this run has"
+        assert message in output, output[-2000:]
         assert "Traceback" not in output
 
     # no buffer beside the checkpoint: an empty one, not the run's final buffer (which rl-zoo3 loads with -i)
