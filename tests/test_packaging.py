@@ -104,3 +104,20 @@ def test_code_runs_on_the_promised_python_floor():
         timeout=300,
     )
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_the_command_line_page_lists_every_bundled_entry():
+    """docs/cli.md's table of bundled hyperparameter files names each file once with exactly its environments."""
+    import re
+
+    import yaml
+
+    listed: dict[str, set[str]] = {}
+    for line in (REPO / "docs" / "cli.md").read_text().splitlines():
+        if line.startswith("| `hyperparams/"):
+            files, envs = line.strip("|").split("|")
+            for name in re.findall(r"`(?:hyperparams/)?(\w+\.yml)`", files):
+                assert name not in listed, f"{name} is listed twice"
+                listed[name] = {env.strip() for env in envs.split(",")}
+    bundled = {path.name: set(yaml.safe_load(path.read_text())) for path in (REPO / "hyperparams").glob("*.yml")}
+    assert listed == bundled
