@@ -204,7 +204,7 @@ HalfCheetah-v5:
   arch: 'dual'
   policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
 
-# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): MinAtar's own baseline network
+# MinAtar (the `minatar` extra; Young and Tian 2019): MinAtar's own baseline network
 # (sb3_pgx.common.torch_layers.MinAtarCNN) under the sampled heads, 8 envs, 5M steps. The other keys are the best of
 # 20 trials of 500k steps on Breakout-v1 with PPG's cost per step bounded (the tuning `minatar`, variant ppg_capped,
 # benchmarks/results/tuning_minatar.md; at most 5 policy, 4 value and 6 auxiliary epochs, minibatches of at least 128),

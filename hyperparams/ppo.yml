@@ -35,7 +35,7 @@ PathFollowingPID-v0:
   clip_range: 0.2
   policy_kwargs: "dict(log_std_init=-1.0, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
 
-# MinAtar (`pip install "sb3-pgx[minatar]"`; Young and Tian 2019): MinAtar's own baseline network
+# MinAtar (the `minatar` extra; Young and Tian 2019): MinAtar's own baseline network
 # (sb3_pgx.common.torch_layers.MinAtarCNN: one 3x3 convolution of 16 channels and 128 units) under the heads that
 # rl-zoo3's PPO sampler chose, 8 envs, 5M steps. The other keys are the best of 20 trials of 500k steps on
 # Breakout-v1 (the tuning `minatar`, benchmarks/results/tuning_minatar.md; rl-zoo3's PPO search space with minibatches

@@ -4,7 +4,8 @@
 # MuJoCo: the PPO paper's settings (Schulman et al. 2017, Table 3; SB3's PPO defaults) with the kl_target that did best
 # per task in our benchmark (the kl_penalty study, benchmarks/studies/kl_penalty.yml, 3 seeds x 500k steps;
 # report benchmarks/results/archive/kl_penalty.md):
-# Hopper 0.003, Walker2d 0.03, HalfCheetah 0.03 (which stays behind PPO's clipping on HalfCheetah).
+# Hopper 0.003, Walker2d 0.03, HalfCheetah 0.03 (behind PPO's clipping on HalfCheetah in that run; its raw logs are
+# lost, and a rerun of kl_target 0.01 alone, benchmarks/results/kl_penalty.md, put 0.01 ahead there).
 CartPole-v1:
   n_envs: 8
   n_timesteps: 100000.0

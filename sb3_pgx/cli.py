@@ -381,7 +381,7 @@ def require_zoo() -> None:
     try:
         import rl_zoo3  # noqa: F401
     except ImportError:
-        print('sb3_pgx: the command line needs rl-zoo3; install it with: pip install "sb3-pgx[zoo]"', file=sys.stderr)
+        print('sb3_pgx: the command line needs rl-zoo3: install the zoo extra (pip install -e ".[zoo]" in a checkout)', file=sys.stderr)
         sys.exit(2)
 
 
@@ -434,7 +434,7 @@ def check_train_arguments(argv: Sequence[str]) -> None:
     matches = same_but_case or difflib.get_close_matches(env_id, registered, n=1)
     hint = f"did you mean {matches[0]!r}?" if matches else "an env of another package needs --gym-packages PACKAGE"
     if env_id.startswith("MinAtar/") and not any(name.startswith("MinAtar/") for name in registered):
-        hint = 'the MinAtar games need the minatar package: pip install "sb3-pgx[minatar]"'
+        hint = 'the MinAtar games need the minatar extra (pip install -e ".[minatar]" in a checkout)'
     raise CommandLineError(f"unknown env {env_id!r} (not in gymnasium's registry); {hint}")
 
 

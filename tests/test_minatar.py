@@ -95,5 +95,5 @@ def test_command_line_names_the_extra_when_minatar_is_missing(monkeypatch) -> No
 
     for env_id in sb3_pgx.envs.minatar_env_ids():  # as without the minatar package
         monkeypatch.delitem(gym.envs.registry, env_id)
-    with pytest.raises(CommandLineError, match=r'pip install "sb3-pgx\[minatar\]"'):
+    with pytest.raises(CommandLineError, match=r'need the minatar extra \(pip install -e "\.\[minatar\]" in a checkout\)'):
         check_train_arguments(["--algo", "ppg", "--env", "MinAtar/Breakout-v1"])

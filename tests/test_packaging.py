@@ -64,7 +64,7 @@ def test_command_line_without_the_zoo_extra_fails_in_one_line(command):
     )
     assert probe.returncode == 2
     assert probe.stderr.strip().splitlines() == [
-        'sb3_pgx: the command line needs rl-zoo3; install it with: pip install "sb3-pgx[zoo]"'
+        'sb3_pgx: the command line needs rl-zoo3: install the zoo extra (pip install -e ".[zoo]" in a checkout)'
     ]
 
 
