@@ -381,7 +381,8 @@ def require_zoo() -> None:
     try:
         import rl_zoo3  # noqa: F401
     except ImportError:
-        print('sb3_pgx: the command line needs rl-zoo3: install the zoo extra (pip install -e ".[zoo]" in a checkout)', file=sys.stderr)
+        message = 'sb3_pgx: the command line needs rl-zoo3: install the zoo extra (pip install -e ".[zoo]" in a checkout)'
+        print(message, file=sys.stderr)
         sys.exit(2)
 
 
