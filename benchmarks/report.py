@@ -237,10 +237,10 @@ def fmt_ratio(value: float | None, reference: float | None) -> str:
 
 
 def fmt_return_vs(value: np.ndarray, reference: np.ndarray) -> str:
-    """Ratio of mean final returns; the difference when the reference is <= 0 (a ratio would mislead)."""
+    """Ratio of mean final returns; the difference when either mean is <= 0 (a ratio would mislead)."""
     if not len(value) or not len(reference):
         return "—"
-    if reference.mean() > 0:
+    if reference.mean() > 0 and value.mean() > 0:
         return f"{value.mean() / reference.mean():.2f}x"
     return f"Δ {value.mean() - reference.mean():+.1f}"
 
@@ -495,7 +495,7 @@ NOTES = """## How to read the tables
   Reinforcement Learning at the Edge of the Statistical Precipice"). *IQM* is the interquartile mean (with fewer than
   4 runs it equals the mean); *P(final > ref's)* is the probability that a run's final return beats a reference
   run's (ties count half). With 3 seeds these intervals are wide: read them before the point estimates.
-- Ratios are algo / reference: for the final return > 1 is better (shown as a difference Δ when the reference return
+- Ratios are algo / reference: for the final return > 1 is better (shown as a difference Δ when either mean return
   is ≤ 0, where a ratio would mislead); for steps to threshold < 1 is faster (means over the seeds that reached it,
   so compare the counts too); for steps/s > 1 is faster.
 """

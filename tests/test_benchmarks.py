@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from types import ModuleType
 
+import numpy as np
 import pytest
 import yaml
 
@@ -1326,3 +1327,11 @@ def test_the_realistic_preset_is_taken_apart_one_disturbance_at_a_time(tmp_path:
     table = [line for line in (tmp_path / "path_following_disturbances.md").read_text().splitlines() if line[:2] == "| "]
     assert [line.split(" | ")[0][2:] for line in table[1:]] == list(conditions)  # (after the header)
     assert table[1].split(" | ")[3] == "1.00x"
+
+
+def test_final_returns_compare_as_a_ratio_only_when_both_are_positive() -> None:
+    fmt = benchmark_module("report").fmt_return_vs
+    assert fmt(np.array([3.0, 5.0]), np.array([2.0])) == "2.00x"
+    assert fmt(np.array([-10.0]), np.array([40.0])) == "Δ -50.0"  # not -0.25x
+    assert fmt(np.array([40.0]), np.array([-10.0])) == "Δ +50.0"
+    assert fmt(np.array([]), np.array([1.0])) == "—"
