@@ -220,7 +220,7 @@ def check_report(name: str, written: set[str] | None = None) -> str:
             for r in own
             if r["algo"] in other.runs_from
         ]
-        recorded = own + records.load_runs_from(RECORDS, other.runs_from, other.run_specs())
+        recorded = own + records.load_runs_from(RECORDS, other.runs_from, other.run_specs())[0]
         problems += [problem for record in recorded for problem in other.record_problems(record)]
         if problems:
             return f"{len(problems)} record(s) of study {included} are not its runs, first: {problems[0]}"

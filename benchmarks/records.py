@@ -250,14 +250,21 @@ def load(records: Path, study: str) -> tuple[list[dict[str, Any]], list[dict[str
     return runs, invocations
 
 
-def load_runs_from(records: Path, runs_from: dict[str, str], planned: list[grid.RunSpec]) -> list[dict[str, Any]]:
+def load_runs_from(
+    records: Path, runs_from: dict[str, str], planned: list[grid.RunSpec]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """The records of the runs of ``planned`` that are kept under another study (``runs_from``: variant label ->
-    that study, a study file's ``runs_from`` variants)."""
-    found = []
+    that study, a study file's ``runs_from`` variants), and that study's runner invocations that trained some of
+    them, each with its ``"study"``."""
+    found, invocations = [], []
     for other in sorted(set(runs_from.values())):
         wanted = {spec for spec in planned if runs_from.get(spec.algo) == other}
-        found += [r for r in load(records, other)[0] if grid.RunSpec(r["algo"], r["env"], int(r["seed"])) in wanted]
-    return found
+        runs, trained_by = load(records, other)
+        found += [r for r in runs if grid.RunSpec(r["algo"], r["env"], int(r["seed"])) in wanted]
+        for invocation in trained_by:
+            if {grid.RunSpec.from_dict(run) for run in invocation.get("runs", [])} & wanted:
+                invocations.append({**invocation, "study": other})
+    return found, invocations
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -175,18 +175,14 @@ def load_runs(
     ``runs_from`` (variant label -> study) names the variants whose planned runs are recorded under another study;
     the invocations of that study that trained some of them follow the study's own, each with its ``"study"``."""
     recorded, invocations = records.load(records_dir, name)
-    recorded += records.load_runs_from(records_dir, runs_from or {}, planned or [])
-    runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded}
+    borrowed_records, borrowed_invocations = records.load_runs_from(records_dir, runs_from or {}, planned or [])
+    runs = {RunSpec(r["algo"], r["env"], int(r["seed"])): RunResult.from_record(r) for r in recorded + borrowed_records}
+    # (the runs a runner invocation of this study requested; the borrowed invocations' runs are the other study's)
     requested = [RunSpec.from_dict(run) for invocation in invocations for run in invocation.get("runs", [])]
     for spec in [*(planned or []), *requested]:
         runs.setdefault(spec, RunResult.missing(spec))
     order = list(dict.fromkeys([*(planned or []), *requested, *runs]))
-    for other in sorted(set((runs_from or {}).values())):
-        borrowed_runs = {spec for spec in planned or [] if (runs_from or {}).get(spec.algo) == other}
-        for invocation in (grid.read_json(records_dir / other / grid.GRID_FILE) or {}).get("invocations", []):
-            if {RunSpec.from_dict(run) for run in invocation.get("runs", [])} & borrowed_runs:
-                invocations.append({**invocation, "study": other})
-    return [runs[spec] for spec in order], invocations
+    return [runs[spec] for spec in order], invocations + borrowed_invocations
 
 
 def study_of(name: str) -> Any:

@@ -793,7 +793,7 @@ def test_a_variant_can_take_its_runs_from_another_study(tmp_path: Path, monkeypa
     write_finished_run(logs / "b", "ppg", "E1", 0, (0.0, 9.0), {"n_timesteps": 1000})
     write_finished_run(logs / "b", "ppo", "E1", 0, (0.0, 7.0), {"n_timesteps": 1000})
     collect_records(logs, records_dir)
-    borrowed = records.load_runs_from(records_dir, {"ppg": "main", "ppo": "b"}, [*loaded.run_specs(), ppo_e1])
+    borrowed = records.load_runs_from(records_dir, {"ppg": "main", "ppo": "b"}, [*loaded.run_specs(), ppo_e1])[0]
     assert sorted((r["run_id"], r["evaluations"]["returns"][-1][0]) for r in borrowed) == [
         ("ppg_E1_s0", 1.0),  # main's, not b's (9.0)
         ("ppg_E1_s1", 2.0),
