@@ -722,8 +722,9 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             if not isinstance(model, OffPolicyAlgorithm):
                 return model
             if (buffer := run.resumed("replay_buffer")) is not None:
+                made_for_run = model.replay_buffer  # (SB3's load builds an empty one with the run's settings)
                 model.load_replay_buffer(buffer, truncate_last_traj=False)
-                check_resumed_replay_buffer(model, buffer)
+                check_resumed_replay_buffer(model.replay_buffer, made_for_run, model.buffer_size, buffer)
                 if isinstance(model.replay_buffer, HerReplayBuffer):
                     # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
                     model.replay_buffer.truncate_last_trajectory()
@@ -945,16 +946,15 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
     return found
 
 
-def check_resumed_replay_buffer(model: Any, path: str) -> None:
-    """Refuse a checkpoint's replay buffer that does not fit the resumed run: one filled by another number of envs
-    cannot take this run's transitions, and one of another size would silently keep its own."""
-    buffer = model.replay_buffer
-    n_envs, wanted = model.n_envs, max(model.buffer_size // model.n_envs, 1)  # (SB3's per-env length)
-    if buffer.n_envs != n_envs or buffer.buffer_size != wanted:
+def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, buffer_size: int, path: str) -> None:
+    """Refuse a checkpoint's replay buffer (``loaded``) that does not fit the resumed run, whose own empty buffer is
+    ``made_for_run``: one filled by another number of envs cannot take this run's transitions, and one of another size
+    would silently keep its own."""
+    if (loaded.n_envs, loaded.buffer_size) != (made_for_run.n_envs, made_for_run.buffer_size):
         raise CommandLineError(
-            f"the replay buffer {path} holds {buffer.buffer_size} transitions per env for n_envs={buffer.n_envs}; this"
-            f" run has n_envs={n_envs} and buffer_size={model.buffer_size} ({wanted} per env): resume with the"
-            " checkpoint's n_envs and buffer_size"
+            f"the replay buffer {path} holds {loaded.buffer_size} transitions per env for n_envs={loaded.n_envs}; this"
+            f" run has n_envs={made_for_run.n_envs} and buffer_size={buffer_size} ({made_for_run.buffer_size} per env):"
+            " resume with the checkpoint's n_envs and buffer_size"
         )
 
 
