@@ -249,8 +249,9 @@ def disturbances(out: Path, n_paths: int, first_seed: int) -> int:
         per_path = evaluation(FixedGainsPolicy.for_env, GAINS_ENV, {"disturbances": value, "observation": "rich"}, seeds)
         summary = seed_summary(per_path["per_path"])
         nominal = summary["mean_e"] if nominal is None else nominal
-        cells = [cell([summary], "completed"), cell([summary], "mean_e"), f"{summary['mean_e'] / nominal:.2f}x"]
-        rows.append("| " + " | ".join([name, *cells, cell([summary], "max_e"), cell([summary], "effort")]) + " |")
+        vs_none = f"{summary['mean_e'] / nominal:.2f}x"
+        cells = [cell([summary], metric) for metric in ("completed", "mean_e", "max_e", "effort")]
+        rows.append("| " + " | ".join([name, *cells[:2], vs_none, *cells[2:]]) + " |")
         print(rows[-1], flush=True)
     lines = [
         "# path_following_disturbances: where the fixed gains' error under the realistic preset comes from",
