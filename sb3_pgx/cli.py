@@ -724,7 +724,7 @@ def experiment_manager_class(run: TrainingRun) -> type[ExperimentManager]:
             if (buffer := run.resumed("replay_buffer")) is not None:
                 made_for_run = model.replay_buffer  # (SB3's load builds an empty one with the run's settings)
                 model.load_replay_buffer(buffer, truncate_last_traj=False)
-                check_resumed_replay_buffer(model.replay_buffer, made_for_run, model.buffer_size, buffer)
+                check_resumed_replay_buffer(model.replay_buffer, made_for_run, buffer)
                 if isinstance(model.replay_buffer, HerReplayBuffer):
                     # the resumed run starts new episodes: a HER buffer's unfinished last episode is cut off
                     model.replay_buffer.truncate_last_trajectory()
@@ -946,15 +946,33 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
     return found
 
 
-def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, buffer_size: int, path: str) -> None:
+def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, path: str) -> None:
     """Refuse a checkpoint's replay buffer (``loaded``) that does not fit the resumed run, whose own empty buffer is
-    ``made_for_run``: one filled by another number of envs cannot take this run's transitions, and one of another size
-    would silently keep its own."""
-    if (loaded.n_envs, loaded.buffer_size) != (made_for_run.n_envs, made_for_run.buffer_size):
+    ``made_for_run``: one filled by another number of envs cannot take this run's transitions, and one of another
+    class, size or storage would silently keep its own instead of the run's (SB3's ``load_replay_buffer`` puts the
+    saved buffer in place as it is)."""
+
+    def settings(buffer: Any) -> dict[str, Any]:
+        return {
+            "replay_buffer_class": type(buffer).__name__,
+            "n_envs": buffer.n_envs,
+            "buffer_size per env": buffer.buffer_size,  # (SB3 keeps buffer_size // n_envs per env)
+            "optimize_memory_usage": getattr(buffer, "optimize_memory_usage", False),
+            "handle_timeout_termination": buffer.handle_timeout_termination,
+        }
+
+    saved, wanted = settings(loaded), settings(made_for_run)
+    differ = [f"{name} {saved[name]} (this run: {wanted[name]})" for name in saved if saved[name] != wanted[name]]
+    if differ:
         raise CommandLineError(
-            f"the replay buffer {path} holds {loaded.buffer_size} transitions per env for n_envs={loaded.n_envs}; this"
-            f" run has n_envs={made_for_run.n_envs} and buffer_size={buffer_size} ({made_for_run.buffer_size} per env):"
-            " resume with the checkpoint's n_envs and buffer_size"
+            f"the replay buffer {path} was made with {', '.join(differ)}: resume with the checkpoint's settings"
+        )
+    if saved["optimize_memory_usage"] and loaded.size() > 0:
+        print(
+            "warning: with optimize_memory_usage=True the buffer keeps each next observation as the following "
+            "transition's observation, so the resumed run's first observation replaces the next observation of "
+            "the checkpoint's last transition",
+            file=sys.stderr,
         )
 
 

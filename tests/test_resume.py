@@ -145,9 +145,9 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     ``--resume`` loads it with the model; without one the resumed run says that its buffer starts empty."""
     from stable_baselines3.common.save_util import load_from_pkl
 
-    def dqn(steps: int, *extra: str, returncode: int = 0) -> str:
+    def dqn(steps: int, *extra: str, logs: str = "logs", returncode: int = 0) -> str:
         command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", "dqn", "--env", "CartPole-v1", "-n", str(steps)]
-        command += ["--seed", "0", "--save-freq", "200", "-f", "logs", "--save-replay-buffer", "-params"]
+        command += ["--seed", "0", "--save-freq", "200", "-f", logs, "--save-replay-buffer", "-params"]
         command += ["learning_starts:50", "train_freq:1", "gradient_steps:1", *extra]
         done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
         assert done.returncode == returncode, done.stderr[-3000:]
@@ -164,12 +164,22 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     # the resumed run's final buffer holds the checkpoint's transitions and its own 200
     assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_2" / "replay_buffer.pkl").size() == 199 + 200
 
-    # a buffer of another size or number of envs than the resumed run's: one line naming both, exit code 2
-    for changed in ("buffer_size:5000", "n_envs:2"):
-        output = dqn(400, changed, "--resume", str(first / "rl_model_200_steps.zip"), returncode=2)
-        message = "rl_model_replay_buffer_200_steps.pkl holds 100000 transitions per env for n_envs=1; this run has"
-        assert message in output, output[-2000:]
+    # a buffer of another size, number of envs or storage than the resumed run's: one line naming each, exit code 2
+    memory_saving = ("optimize_memory_usage:True", "replay_buffer_kwargs:dict(handle_timeout_termination=False)")
+    for changed, named in [
+        (["buffer_size:5000"], "buffer_size per env 100000 (this run: 5000)"),
+        (["n_envs:2"], "n_envs 1 (this run: 2), buffer_size per env 100000 (this run: 50000)"),
+        (memory_saving, "optimize_memory_usage False (this run: True), handle_timeout_termination True (this run: False)"),
+    ]:
+        output = dqn(400, *changed, "--resume", str(first / "rl_model_200_steps.zip"), returncode=2)
+        assert f"rl_model_replay_buffer_200_steps.pkl was made with {named}: resume with" in output, output[-2000:]
         assert "Traceback" not in output
+
+    # a memory-saving buffer resumes, and says which of its transitions the resumed run changes
+    dqn(200, *memory_saving, logs="saving")
+    saving = tmp_path / "saving" / "dqn" / "CartPole-v1_1"
+    output = dqn(400, *memory_saving, "--resume", str(saving / "rl_model_200_steps.zip"), logs="saving")
+    assert "replaces the next observation of the checkpoint's last transition" in output
 
     # no buffer beside the checkpoint: an empty one, not the run's final buffer (which rl-zoo3 loads with -i)
     (first / "rl_model_replay_buffer_400_steps.pkl").unlink()
