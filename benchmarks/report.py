@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -538,25 +538,56 @@ def render_markdown(
 # ---------------------------------------------------------------------------------------------------------------------
 
 
-def headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
-    """One line for the README and the docs: each ``variants``' final return against the reference's on every env,
-    their ratio and the probability of improvement with its 95% CI (all variants but the reference by default)."""
-    parts = []
+def headline_pairs(
+    table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]
+) -> Iterator[tuple[str, str, AlgoSummary, AlgoSummary, str]]:
+    """(env, variant, its summary, the reference's, budget) for each of ``variants`` (default: all but the reference)
+    with complete runs on an env where the reference has some: what a headline compares."""
     for env, summaries in table.items():
         ref = summaries.get(reference)
         for algo, summary in summaries.items():
             if algo == reference or (variants and algo not in variants) or ref is None or not summary.runs or not ref.runs:
                 continue
             budgets = sorted({int(run.record["n_timesteps"]) for run in summary.runs if run.record.get("n_timesteps")})
-            steps = "/".join(fmt_steps(budget) for budget in budgets)
-            improvement = stats.probability_of_improvement(summary.finals(), ref.finals()).format(2)
-            speed = fmt_ratio(summary.steps_per_cpu_second(), ref.steps_per_cpu_second())
-            parts.append(
-                f"{env}, {steps} steps: `{algo}` {fmt_mean_std(summary.finals())} vs `{reference}`'s "
-                f"{fmt_mean_std(ref.finals())} ({fmt_return_vs(summary.finals(), ref.finals())}; "
-                f"P(better) {improvement}; steps per CPU-second {speed}; {len(summary.runs)} vs {len(ref.runs)} seeds)"
-            )
+            yield env, algo, summary, ref, "/".join(fmt_steps(budget) for budget in budgets)
+
+
+def headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
+    """One line for the docs: each ``variants``' final return against the reference's on every env, their ratio and
+    the probability of improvement with its 95% CI (all variants but the reference by default)."""
+    parts = []
+    for env, algo, summary, ref, steps in headline_pairs(table, reference, variants):
+        improvement = stats.probability_of_improvement(summary.finals(), ref.finals()).format(2)
+        speed = fmt_ratio(summary.steps_per_cpu_second(), ref.steps_per_cpu_second())
+        parts.append(
+            f"{env}, {steps} steps: `{algo}` {fmt_mean_std(summary.finals())} vs `{reference}`'s "
+            f"{fmt_mean_std(ref.finals())} ({fmt_return_vs(summary.finals(), ref.finals())}; "
+            f"P(better) {improvement}; steps per CPU-second {speed}; {len(summary.runs)} vs {len(ref.runs)} seeds)"
+        )
     return "; ".join(parts) if parts else "no complete runs of the reference and another variant yet"
+
+
+def brief_headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
+    """The headline in a few words, for the README's table: per env, each variant's mean final return as a ratio
+    of the reference's (a difference where a mean is <= 0), then the budgets and seeds they rest on."""
+    per_env: dict[str, list[str]] = {}
+    budgets: dict[str, list[str]] = {}
+    seeds: set[int] = set()
+    pairs = list(headline_pairs(table, reference, variants))
+    named = len({algo for _, algo, *_ in pairs}) > 1
+    for env, algo, summary, ref, steps in pairs:
+        ratio = fmt_return_vs(summary.finals(), ref.finals())
+        per_env.setdefault(env, []).append(f"`{algo}` {ratio}" if named else ratio)
+        if env not in budgets.setdefault(steps, []):
+            budgets[steps].append(env)
+        seeds |= {len(summary.runs), len(ref.runs)}
+    if not per_env:
+        return "no complete runs of the reference and another variant yet"
+    who = "final return" if named else f"`{pairs[0][1]}`'s final return"
+    where = [f"{budget} steps" + (f" on {' and '.join(envs)}" if len(budgets) > 1 else "") for budget, envs in budgets.items()]
+    n_seeds = f"{min(seeds)}" if len(seeds) == 1 else f"{min(seeds)}–{max(seeds)}"
+    results = "; ".join(f"{env} {', '.join(parts)}" for env, parts in per_env.items())
+    return f"{who} vs `{reference}`'s: {results} ({', '.join(where)}; {n_seeds} seed{'s' * (max(seeds) > 1)})"
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -621,6 +652,8 @@ def main(argv: list[str] | None = None) -> int:
     snippet = args.out / SNIPPETS / f"{args.name}.md"
     snippet.parent.mkdir(exist_ok=True)
     snippet.write_text(headline(table, args.reference, args.headline) + "\n")
+    brief = args.out / SNIPPETS / f"{args.name}_brief.md"  # (quoted in the README)
+    brief.write_text(brief_headline(table, args.reference, args.headline) + "\n")
     n_complete = sum(run.complete for run in runs)
     print(f"{markdown_path}: {n_complete}/{len(runs)} complete runs, {len(plots)} plot(s) in {args.out}")
     return 0
