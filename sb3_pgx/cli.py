@@ -946,34 +946,47 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
     return found
 
 
+#: a replay buffer's own settings that only some classes have: SB3's n-step buffer keeps the discount and the
+#: number of steps it sums rewards over, HER's buffer its goal relabelling
+BUFFER_CLASS_SETTINGS = ("n_steps", "gamma", "n_sampled_goal", "goal_selection_strategy", "copy_info_dict")
+
+
 def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, path: str) -> None:
     """Refuse a checkpoint's replay buffer (``loaded``) that does not fit the resumed run, whose own empty buffer is
     ``made_for_run``: one filled by another number of envs cannot take this run's transitions, and one of another
-    class, size or storage would silently keep its own instead of the run's (SB3's ``load_replay_buffer`` puts the
-    saved buffer in place as it is)."""
+    class, size, storage, discount or goal relabelling would silently keep its own instead of the run's (SB3's
+    ``load_replay_buffer`` puts the saved buffer in place as it is)."""
 
     def settings(buffer: Any) -> dict[str, Any]:
-        return {
+        found = {
             "replay_buffer_class": type(buffer).__name__,
             "n_envs": buffer.n_envs,
             "buffer_size per env": buffer.buffer_size,  # (SB3 keeps buffer_size // n_envs per env)
             "optimize_memory_usage": getattr(buffer, "optimize_memory_usage", False),
             "handle_timeout_termination": buffer.handle_timeout_termination,
         }
+        return found | {name: getattr(buffer, name) for name in BUFFER_CLASS_SETTINGS if hasattr(buffer, name)}
 
     saved, wanted = settings(loaded), settings(made_for_run)
-    differ = [f"{name} {saved[name]} (this run: {wanted[name]})" for name in saved if saved[name] != wanted[name]]
+    names = [*saved, *(name for name in wanted if name not in saved)]
+    differ = [
+        f"{name} {saved.get(name)} (this run: {wanted.get(name)})" for name in names if saved.get(name) != wanted.get(name)
+    ]
     if differ:
         raise CommandLineError(
             f"the replay buffer {path} was made with {', '.join(differ)}: resume with the checkpoint's settings"
         )
+    # each env's last transition keeps its next observation in the slot the resumed run writes first; one that
+    # ended an episode does not use it
     if saved["optimize_memory_usage"] and loaded.size() > 0:
-        print(
-            "warning: with optimize_memory_usage=True the buffer keeps each next observation as the following "
-            "transition's observation, so the resumed run's first observation replaces the next observation of "
-            "the checkpoint's last transition",
-            file=sys.stderr,
-        )
+        last = (loaded.pos - 1) % loaded.buffer_size
+        if n_open := int((loaded.dones[last] == 0).sum()):
+            print(
+                "warning: with optimize_memory_usage=True the buffer keeps each next observation as the following "
+                "transition's observation, so the resumed run's first observations replace the next observation of "
+                f"the checkpoint's last transition in {n_open} env(s)",
+                file=sys.stderr,
+            )
 
 
 def resume_point(resume: str, argv: Sequence[str]) -> str:

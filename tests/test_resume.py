@@ -179,7 +179,14 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     dqn(200, *memory_saving, logs="saving")
     saving = tmp_path / "saving" / "dqn" / "CartPole-v1_1"
     output = dqn(400, *memory_saving, "--resume", str(saving / "rl_model_200_steps.zip"), logs="saving")
-    assert "replaces the next observation of the checkpoint's last transition" in output
+    assert "replace the next observation of the checkpoint's last transition in 1 env(s)" in output
+
+    # an n-step buffer keeps its own discount: resuming with another one is refused too
+    dqn(200, "n_steps:3", logs="n_step")
+    n_step = tmp_path / "n_step" / "dqn" / "CartPole-v1_1" / "rl_model_200_steps.zip"
+    other_discount = "replay_buffer_kwargs:dict(n_steps=3, gamma=0.9)"
+    output = dqn(400, "n_steps:3", other_discount, "--resume", str(n_step), logs="n_step", returncode=2)
+    assert "was made with gamma 0.99 (this run: 0.9): resume with" in output, output[-2000:]
 
     # no buffer beside the checkpoint: an empty one, not the run's final buffer (which rl-zoo3 loads with -i)
     (first / "rl_model_replay_buffer_400_steps.pkl").unlink()
