@@ -569,25 +569,29 @@ def headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants:
 
 def brief_headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
     """The headline in a few words, for the README's table: per env, each variant's mean final return as a ratio
-    of the reference's (a difference where a mean is <= 0), then the budgets and seeds they rest on."""
-    per_env: dict[str, list[str]] = {}
-    budgets: dict[str, list[str]] = {}
-    seeds: set[int] = set()
+    of the reference's (a difference where a mean is <= 0) with the probability of improvement, and the budgets and
+    seeds they rest on (once if every pair shares them, else per pair)."""
     pairs = list(headline_pairs(table, reference, variants))
-    named = len({algo for _, algo, *_ in pairs}) > 1
-    for env, algo, summary, ref, steps in pairs:
-        ratio = fmt_return_vs(summary.finals(), ref.finals())
-        per_env.setdefault(env, []).append(f"`{algo}` {ratio}" if named else ratio)
-        if env not in budgets.setdefault(steps, []):
-            budgets[steps].append(env)
-        seeds |= {len(summary.runs), len(ref.runs)}
-    if not per_env:
+    if not pairs:
         return "no complete runs of the reference and another variant yet"
+    named = len({algo for _, algo, *_ in pairs}) > 1
+    budgets = {steps for *_, steps in pairs}
+    seeds = {(len(summary.runs), len(ref.runs)) for _, _, summary, ref, _ in pairs}
+    shared_seeds = len(seeds) == 1 and len(set(next(iter(seeds)))) == 1
+    per_env: dict[str, list[str]] = {}
+    for env, algo, summary, ref, steps in pairs:
+        improvement = stats.probability_of_improvement(summary.finals(), ref.finals()).value
+        text = f"`{algo}` " * named + fmt_return_vs(summary.finals(), ref.finals())
+        text += f" at {steps} steps" * (len(budgets) > 1) + f" (P(better) {improvement:.2f}"
+        text += "" if shared_seeds else f", {len(summary.runs)} vs {len(ref.runs)} seeds"
+        per_env.setdefault(env, []).append(text + ")")
     who = "final return" if named else f"`{pairs[0][1]}`'s final return"
-    where = [f"{budget} steps" + (f" on {' and '.join(envs)}" if len(budgets) > 1 else "") for budget, envs in budgets.items()]
-    n_seeds = f"{min(seeds)}" if len(seeds) == 1 else f"{min(seeds)}–{max(seeds)}"
-    results = "; ".join(f"{env} {', '.join(parts)}" for env, parts in per_env.items())
-    return f"{who} vs `{reference}`'s: {results} ({', '.join(where)}; {n_seeds} seed{'s' * (max(seeds) > 1)})"
+    where = f" at {next(iter(budgets))} steps" * (len(budgets) == 1)
+    if shared_seeds:
+        n_seeds = next(iter(seeds))[0]
+        where += f", {n_seeds} seed{'s' * (n_seeds > 1)}"
+    results = "; ".join(f"{env} {', '.join(texts)}" for env, texts in per_env.items())
+    return f"{who} vs `{reference}`'s{where}: {results}"
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:

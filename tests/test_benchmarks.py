@@ -960,9 +960,9 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     e1 = markdown.split("## E1")[1].split("## E2")[0]
     # E1: a beats ref in 6 of 9 pairs (1 > 0, 0.5; 2 > 0, 0.5; 3 > 0, 0.5)
     assert "| a | 3 | 2.0 [1.0, 3.0] | 2.0 [1.0, 3.0] | 0.67 [" in e1 and "| ref | 3 | 1.5 [" in e1
-    # the README's brief headline: the ratios of the mean final returns (2.0 / 1.5 and 9 / 1)
+    # the README's brief headline: the ratios of the mean final returns (2.0 / 1.5 and 9 / 1) and P(better)
     brief = (tmp_path / "snippets" / "g_brief.md").read_text().strip()
-    assert brief == "`a`'s final return vs `ref`'s: E1 1.33x; E2 9.00x (100 steps; 3 seeds)"
+    assert brief == "`a`'s final return vs `ref`'s at 100 steps, 3 seeds: E1 1.33x (P(better) 0.67); E2 9.00x (P(better) 1.00)"
     across = markdown.split("## Across envs")[1]
     assert "| a | 3 | 0.83 [" in across  # (6/9 + 9/9) / 2
     assert "normalised IQM" not in across  # no random scores: no normalised scores
@@ -980,7 +980,9 @@ def test_reports_give_intervals_and_the_probability_of_improvement(tmp_path: Pat
     (records_dir / "g" / "a_E2_s2.json").unlink()  # E2 has 2 runs of a now: no average over envs
     assert report.main(["--name", "g", "--reference", "ref", "--records", str(records_dir), "--out", str(tmp_path)]) == 0
     assert "| a | — | — (needs the same number of complete runs on every env) |" in (tmp_path / "g.md").read_text()
-    assert (tmp_path / "snippets" / "g_brief.md").read_text().strip().endswith("(100 steps; 2–3 seeds)")
+    brief = (tmp_path / "snippets" / "g_brief.md").read_text().strip()  # the seeds per pair when they differ
+    pairs = "E1 1.33x (P(better) 0.67, 3 vs 3 seeds); E2 9.00x (P(better) 1.00, 2 vs 3 seeds)"
+    assert brief == f"`a`'s final return vs `ref`'s at 100 steps: {pairs}"
 
 
 def test_steps_to_the_references_final_return(tmp_path: Path) -> None:
