@@ -846,7 +846,8 @@ def test_report_check_finds_a_committed_report_that_its_runs_do_not_rebuild(tmp_
     monkeypatch.setattr(command_line, "RESULTS", tmp_path)
     (tmp_path / "npg_hopper.md").write_text(committed)
     (tmp_path / "snippets").mkdir()
-    shutil.copy(BENCHMARKS / "results" / "snippets" / "npg_hopper.md", tmp_path / "snippets")
+    for snippet in ("npg_hopper.md", "npg_hopper_brief.md"):
+        shutil.copy(BENCHMARKS / "results" / "snippets" / snippet, tmp_path / "snippets")
     for plot in (BENCHMARKS / "results").glob("npg_hopper_*.png"):
         shutil.copy(plot, tmp_path)
     assert command_line.check_report("npg_hopper") == ""  # the committed runs rebuild the committed report
