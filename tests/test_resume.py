@@ -196,6 +196,42 @@ def test_an_off_policy_run_resumes_with_its_checkpoints_replay_buffer(tmp_path: 
     assert load_from_pkl(tmp_path / "logs" / "dqn" / "CartPole-v1_3" / "replay_buffer.pkl").size() == 100
 
 
+def test_a_her_run_resumes_with_its_buffer_and_refuses_another_goal_relabelling(tmp_path: Path) -> None:
+    """A HER replay buffer saved beside a checkpoint resumes through ``--resume`` (its unfinished last episode ended
+    where the checkpoint came), and one made with another goal relabelling than the resumed run's is refused in one
+    line."""
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    (tmp_path / "bit_flipping.py").write_text(
+        "import gymnasium as gym\n"
+        "from stable_baselines3.common.envs import BitFlippingEnv\n\n"
+        "gym.register('BitFlipping-v0', entry_point=lambda: BitFlippingEnv(n_bits=4, max_steps=4))\n"
+    )
+    entry = {"policy": "MultiInputPolicy", "n_timesteps": 400, "buffer_size": 1000, "learning_starts": 50}
+    entry |= {"replay_buffer_class": "HerReplayBuffer", "replay_buffer_kwargs": "dict(n_sampled_goal=4)"}
+    (tmp_path / "her.yml").write_text(f"BitFlipping-v0: {entry}\n")
+
+    def dqn(*extra: str, returncode: int = 0) -> str:
+        command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", "dqn", "--env", "BitFlipping-v0", "--seed", "0"]
+        command += ["--gym-packages", "bit_flipping", "--conf-file", "her.yml", "--save-freq", "202", "-f", "logs"]
+        command += ["--save-replay-buffer", *extra]
+        done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert done.returncode == returncode, done.stderr[-3000:]
+        return done.stdout + done.stderr
+
+    dqn()
+    checkpoint = tmp_path / "logs" / "dqn" / "BitFlipping-v0_1" / "rl_model_202_steps.zip"
+    saved = load_from_pkl(checkpoint.with_name("rl_model_replay_buffer_202_steps.pkl"))
+    assert saved.size() == 201  # (SB3 saves a checkpoint before it stores the step's transition)
+    assert (saved._current_ep_start != saved.pos).any()  # the checkpoint came in the middle of an episode
+    output = dqn("--resume", str(checkpoint))
+    assert "Loaded the checkpoint's replay buffer: 201 transitions" in output, output[-2000:]
+    assert "The last trajectory in the replay buffer will be truncated" in output  # HER ends that episode there
+    output = dqn("--resume", str(checkpoint), "-params", "replay_buffer_kwargs:dict(n_sampled_goal=2)", returncode=2)
+    assert "rl_model_replay_buffer_202_steps.pkl was made with n_sampled_goal 4 (this run: 2): resume with" in output
+    assert "Traceback" not in output
+
+
 def test_resuming_a_folder_passes_over_a_checkpoint_killed_while_saving_its_companions(tmp_path: Path) -> None:
     """A checkpoint saved without the files its run saved beside the earlier ones (a kill between the zip and them)
     is passed over for the latest complete one; a folder that never saved them resumes from its latest checkpoint."""
