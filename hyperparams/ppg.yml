@@ -139,8 +139,8 @@ PathFollowingPID-v0:
 # the rollouts, the optimiser and the network, so that PPG and PPO see the same data; separate policy and value
 # networks (arch dual) trained for PPO's epochs each, and the PPG paper's auxiliary phase (every 32 policy
 # iterations, 6 epochs, beta_clone 1). The tuning ppg_hopper (20 trials of 300k steps over rl-zoo3's whole PPO space
-# plus PPG's keys) is not used: its best trial (1203 on Hopper-v5 at 300k steps) is below PPO's evaluations with these
-# rollouts at 300k steps (1220-3176 over 3 runs of the study kl_penalty).
+# plus PPG's keys) is not used: no trial learned to hop within 300k steps (best 1203, about what standing upright
+# earns), which PPO with these settings did in 2 of its 3 runs of the study kl_penalty.
 Hopper-v5:
   normalize: true
   n_envs: 1
