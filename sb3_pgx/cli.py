@@ -946,9 +946,17 @@ def checkpoint_companions(checkpoint: Path) -> dict[str, str | None]:
     return found
 
 
-#: a replay buffer's own settings that only some classes have: SB3's n-step buffer keeps the discount and the
-#: number of steps it sums rewards over, HER's buffer its goal relabelling
-BUFFER_CLASS_SETTINGS = ("n_steps", "gamma", "n_sampled_goal", "goal_selection_strategy", "copy_info_dict")
+#: what a replay buffer keeps for itself besides its shape, where its class has it (its storage; SB3's n-step buffer
+#: its discount and the number of steps it sums rewards over, HER's buffer its goal relabelling)
+BUFFER_SETTINGS = (
+    "optimize_memory_usage",
+    "handle_timeout_termination",
+    "n_steps",
+    "gamma",
+    "n_sampled_goal",
+    "goal_selection_strategy",
+    "copy_info_dict",
+)
 
 
 def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, path: str) -> None:
@@ -958,14 +966,13 @@ def check_resumed_replay_buffer(loaded: Any, made_for_run: Any, path: str) -> No
     ``load_replay_buffer`` puts the saved buffer in place as it is)."""
 
     def settings(buffer: Any) -> dict[str, Any]:
+        # (SB3 keeps buffer_size // n_envs transitions per env)
         found = {
             "replay_buffer_class": type(buffer).__name__,
             "n_envs": buffer.n_envs,
-            "buffer_size per env": buffer.buffer_size,  # (SB3 keeps buffer_size // n_envs per env)
-            "optimize_memory_usage": getattr(buffer, "optimize_memory_usage", False),
-            "handle_timeout_termination": buffer.handle_timeout_termination,
+            "buffer_size per env": buffer.buffer_size,
         }
-        return found | {name: getattr(buffer, name) for name in BUFFER_CLASS_SETTINGS if hasattr(buffer, name)}
+        return found | {name: getattr(buffer, name) for name in BUFFER_SETTINGS if hasattr(buffer, name)}
 
     saved, wanted = settings(loaded), settings(made_for_run)
     names = [*saved, *(name for name in wanted if name not in saved)]
