@@ -538,6 +538,10 @@ def render_markdown(
 # ---------------------------------------------------------------------------------------------------------------------
 
 
+#: a headline's text when the reference and another variant have no complete runs on a common env
+NO_HEADLINE = "no complete runs of the reference and another variant yet"
+
+
 def headline_pairs(
     table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]
 ) -> Iterator[tuple[str, str, AlgoSummary, AlgoSummary, str]]:
@@ -564,7 +568,7 @@ def headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants:
             f"{fmt_mean_std(ref.finals())} ({fmt_return_vs(summary.finals(), ref.finals())}; "
             f"P(better) {improvement}; steps per CPU-second {speed}; {len(summary.runs)} vs {len(ref.runs)} seeds)"
         )
-    return "; ".join(parts) if parts else "no complete runs of the reference and another variant yet"
+    return "; ".join(parts) if parts else NO_HEADLINE
 
 
 def brief_headline(table: dict[str, dict[str, AlgoSummary]], reference: str, variants: list[str]) -> str:
@@ -573,23 +577,26 @@ def brief_headline(table: dict[str, dict[str, AlgoSummary]], reference: str, var
     seeds they rest on (once if every pair shares them, else per pair)."""
     pairs = list(headline_pairs(table, reference, variants))
     if not pairs:
-        return "no complete runs of the reference and another variant yet"
+        return NO_HEADLINE
     named = len({algo for _, algo, *_ in pairs}) > 1
     budgets = {steps for *_, steps in pairs}
-    seeds = {(len(summary.runs), len(ref.runs)) for _, _, summary, ref, _ in pairs}
-    shared_seeds = len(seeds) == 1 and len(set(next(iter(seeds)))) == 1
+    seed_counts = {n for _, _, summary, ref, _ in pairs for n in (len(summary.runs), len(ref.runs))}
     per_env: dict[str, list[str]] = {}
     for env, algo, summary, ref, steps in pairs:
-        improvement = stats.probability_of_improvement(summary.finals(), ref.finals()).value
-        text = f"`{algo}` " * named + fmt_return_vs(summary.finals(), ref.finals())
-        text += f" at {steps} steps" * (len(budgets) > 1) + f" (P(better) {improvement:.2f}"
-        text += "" if shared_seeds else f", {len(summary.runs)} vs {len(ref.runs)} seeds"
-        per_env.setdefault(env, []).append(text + ")")
+        details = [f"P(better) {stats.probability_of_improvement(summary.finals(), ref.finals()).value:.2f}"]
+        if len(seed_counts) > 1:
+            details.append(f"{len(summary.runs)} vs {len(ref.runs)} seeds")
+        text = fmt_return_vs(summary.finals(), ref.finals())
+        if named:
+            text = f"`{algo}` {text}"
+        if len(budgets) > 1:
+            text += f" at {steps} steps"
+        per_env.setdefault(env, []).append(f"{text} ({', '.join(details)})")
+    where = f" at {budgets.pop()} steps" if len(budgets) == 1 else ""  # (what every pair shares, said once)
+    if len(seed_counts) == 1:
+        n_seeds = seed_counts.pop()
+        where += f", {n_seeds} seed{'s' if n_seeds > 1 else ''}"
     who = "final return" if named else f"`{pairs[0][1]}`'s final return"
-    where = f" at {next(iter(budgets))} steps" * (len(budgets) == 1)
-    if shared_seeds:
-        n_seeds = next(iter(seeds))[0]
-        where += f", {n_seeds} seed{'s' * (n_seeds > 1)}"
     results = "; ".join(f"{env} {', '.join(texts)}" for env, texts in per_env.items())
     return f"{who} vs `{reference}`'s{where}: {results}"
 
