@@ -694,10 +694,11 @@ def record_invocation(argv: list[str], specs: list[RunSpec], args: argparse.Name
 
 
 def dry_run(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> None:
+    """Print each run's command; the runs the grid would skip (done in the logs or recorded) are commented out."""
+    pending = pending_runs(specs, args, extra)
     for spec in specs:
         folder = grid.run_dir(args.logs, args.name, spec)
-        status = grid.run_status(folder)
-        prefix = "# skip (done): " if status == "done" else ""
+        prefix = "" if spec in pending else "# skip (done): "
         command = shlex.join(train_command(spec, folder, args, extra))
         print(f"{prefix}{command} > {shlex.quote(str(folder / grid.LOG_FILE))} 2>&1")
 

@@ -166,6 +166,8 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     # a fresh checkout has the run records, not the logs: a recorded run counts as done
     (logs / "tiny" / "STOP").unlink()
     shutil.rmtree(logs / "tiny")
+    planned = run_script("run.py", *grid_args, "--records", str(records), "--dry-run")
+    assert planned.stdout.startswith("# skip (done): "), planned.stdout  # the dry run plans what the run does
     resumed = run_script("run.py", *grid_args, "--records", str(records))
     assert "1 done (skipped), 0 to run" in resumed.stdout and not (logs / "tiny" / "ppg_CartPole-v1_s0").exists()
 
