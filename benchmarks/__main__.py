@@ -1,4 +1,5 @@
-"""``python -m benchmarks list | run STUDY | report STUDY``: the benchmark studies of ``benchmarks/studies/``.
+"""``python -m benchmarks list | run STUDY | report STUDY | tune TUNING``: the studies of ``benchmarks/studies/`` and
+the tunings of ``benchmarks/tunings/``.
 
     python -m benchmarks list                      # every study: runs, how many are done, its report
     python -m benchmarks run ppg_lunarlander       # run or resume it (2 runs at a time, one torch thread each)

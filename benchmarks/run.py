@@ -171,7 +171,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         help="local: subprocesses on this machine; ray: one Ray task per run, --threads CPUs each (needs `ray`)",
     )
     parser.add_argument(
-        "--ray-address", default=None, help="a running Ray cluster (default: start a local one with --jobs CPUs)"
+        "--ray-address", default=None, help="a running Ray cluster (default: start a local one with --jobs x --threads CPUs)"
     )
     parser.add_argument("--logs", type=Path, default=DEFAULT_LOGS)
     parser.add_argument(

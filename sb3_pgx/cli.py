@@ -160,7 +160,7 @@ LOG_FORMATS = ("stdout", "csv", "json", "log", "tensorboard")
 
 def print_help_notes(prog: str, command: str) -> None:
     """After rl-zoo3's ``--help``: our default for ``--num-threads`` differs from the one it prints, and ``train``
-    has one flag of ours."""
+    has flags of ours."""
     print(
         f"\n{prog}: --num-threads defaults to {DEFAULT_NUM_THREADS} here unless {' or '.join(THREAD_VARIABLES)} is set "
         "(one thread: about as fast for small networks on an idle CPU, much faster on a busy one); "
@@ -183,6 +183,11 @@ def print_help_notes(prog: str, command: str) -> None:
         print(
             f"{prog}: --bound NAME=LOW:HIGH or NAME=A,B,... (with -optimize; repeatable) draws the sampler's parameter "
             "NAME from a narrower range or a subset of its choices (e.g. `--bound batch_size_pow=5:10`)"
+        )
+        print(
+            f"{prog}: --resume RUN_FOLDER|CHECKPOINT.zip continues a killed run from its latest checkpoint (saved with "
+            "--save-freq) and what was saved beside it (VecNormalize statistics; the replay buffer with "
+            "--save-replay-buffer) and trains the rest of the budget; give the run's other arguments again"
         )
 
 

@@ -108,7 +108,8 @@ def test_help_names_our_num_threads_default(tmp_path):
         result = run_cli(command, "--help", cwd=tmp_path)
         assert result.returncode == 0, result.stderr[-3000:]
         assert "--num-threads defaults to 1 here" in result.stdout
-        assert ("--log-formats FORMAT" in result.stdout) == (command == "train")
+        ours = ("--log-formats FORMAT", "--check-finite", "--heartbeat-interval", "--bound NAME", "--resume RUN_FOLDER")
+        assert [flag in result.stdout for flag in ours] == [command == "train"] * len(ours), result.stdout[-2000:]
         assert not list(tmp_path.iterdir())  # asking for help leaves no run folder
 
 
