@@ -239,9 +239,9 @@ LEARNING_CHECKS: list[tuple[str, type, str, int, dict[str, Any], int, float]] = 
     ),
     ("vpg", VPG, "CartPole-v1", 4, dict(n_steps=256, batch_size=128, learning_rate=3e-3, seed=0), 60_000, 300),
     ("npg", NPG, "CartPole-v1", 4, dict(n_steps=512, batch_size=128, target_kl=0.02, seed=0), 60_000, 300),
-    # with the critic in its own trust region the policy takes larger steps (the critic no longer eats its region);
-    # 60k-step returns for seeds 0/1/2: 197/424/500 (seed 0 passed with the earlier joint region): seed 1 on purpose
-    ("acktr", ACKTR, "CartPole-v1", 8, dict(kl_clip=0.003, seed=1), 60_000, 300),
+    # 60k-step returns for seeds 0/1/2: 202/363/500 (random play: about 22): a threshold every seed meets, not the
+    # best seed's
+    ("acktr", ACKTR, "CartPole-v1", 8, dict(kl_clip=0.003, seed=0), 60_000, 150),
     (
         "ppo_kfold",
         KFoldPPO,

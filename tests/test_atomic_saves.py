@@ -61,6 +61,10 @@ def kill_while_saving(folder: Path, mode: str, kills: int, seed: int) -> tuple[i
 def test_saves_killed_at_random_moments_leave_files_that_load(tmp_path: Path) -> None:
     checked, broken = kill_while_saving(tmp_path, "atomic", kills=12, seed=0)
     assert checked >= 9 and broken == 0, (checked, broken)
+    # the control: the same kills during SB3's own saves do leave files that do not load (11 of 12 when measured)
+    (tmp_path / "plain").mkdir()
+    checked, broken = kill_while_saving(tmp_path / "plain", "plain", kills=6, seed=0)
+    assert broken > 0, (checked, broken)
 
 
 def test_an_atomic_save_replaces_the_file_only_when_complete(tmp_path: Path) -> None:

@@ -3,9 +3,11 @@ program name in every usage line."""
 
 from __future__ import annotations
 
+import importlib.metadata
 import re
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -114,9 +116,10 @@ def test_usage_lines_use_python_m_sb3_pgx(command, tmp_path):
 
 
 def test_console_script_names_itself_sb3_pgx_everywhere(tmp_path):
-    script = Path(sys.executable).with_name("sb3-pgx")
-    if not script.exists():
-        pytest.skip("the sb3-pgx console script is not installed beside this interpreter")
+    declared = [entry for entry in importlib.metadata.entry_points(group="console_scripts") if entry.name == "sb3-pgx"]
+    assert [entry.value for entry in declared] == ["sb3_pgx.cli:main"]  # the installed package declares the script
+    script = Path(sysconfig.get_path("scripts")) / "sb3-pgx"
+    assert script.exists(), f"the sb3-pgx console script is not installed in {script.parent}"
     outputs = []
     for args in (["--help"], ["train", "--help"], ["evaluate", "--help"]):
         result = run(*args, cwd=tmp_path, program=(str(script),))

@@ -59,9 +59,13 @@ def test_image_and_dict_observations(name, obs_kind):
     policy = "MultiInputPolicy" if obs_kind == "dict" else "CnnPolicy"
     algo_class, kwargs = ALGO_CASES[name]
     model = algo_class(policy, env, seed=0, **kwargs)
+    before = flat_params(model).clone()
     model.learn(128)
+    after = flat_params(model)
+    assert th.isfinite(after).all()
+    assert not th.equal(before, after), "training did not change the parameters"
     actions, _ = model.predict(env.reset(), deterministic=True)
-    assert actions.shape == (env.num_envs,)
+    assert actions.shape == (env.num_envs,) and all(env.action_space.contains(a) for a in actions)
 
 
 @pytest.mark.parametrize("name", ALGOS)

@@ -79,7 +79,7 @@ def test_state_dependent_noise():
     d1_snap = DistributionSnapshot.of(d1)
     d2 = StateDependentNoiseDistribution(2).proba_distribution(th.randn(BATCH, 2, generator=g), log_std + 0.1, latent)
     kl = kl_divergence(d1_snap, d2)
-    m1, s1 = d1_snap.parts[0].loc, d1_snap.parts[0].scale
+    m1, s1 = d1.distribution.loc, d1.distribution.scale  # SB3's own distribution, not the snapshot under test
     m2, s2 = d2.distribution.loc, d2.distribution.scale
     expected = (th.log(s2 / s1) + (s1**2 + (m1 - m2) ** 2) / (2 * s2**2) - 0.5).sum(-1)
     assert kl.shape == (BATCH,)

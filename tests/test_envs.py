@@ -12,6 +12,7 @@ from pathlib import Path as FilePath
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3 import DDPG
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
@@ -402,7 +403,8 @@ def test_classical_controllers_are_good_on_random_paths():
 # -- checkers, rendering, bad keywords -----------------------------------------------------------------------------
 
 
-@pytest.mark.filterwarnings("ignore:render_mode='human' but no display")
+@pytest.mark.filterwarnings("ignore:render_mode='human' but no display")  # (gymnasium's checker tries each mode)
+@pytest.mark.filterwarnings("error")  # the checkers only warn: each warning fails the test (the mark above wins)
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
 def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation):
@@ -473,11 +475,13 @@ def test_bad_pid_keywords_raise_value_error_with_the_range(kwargs, name, rule):
 # -- learning and the command line ---------------------------------------------------------------------------------
 
 
-def test_tiny_ddpg_learns_saves_loads_and_predicts(tmp_path):
+def test_tiny_ddpg_trains_saves_loads_and_predicts(tmp_path):
     env = gym.make("PathFollowing-v0")
     noise = OrnsteinUhlenbeckActionNoise(mean=np.zeros(2), sigma=0.3 * np.ones(2))
     model = DDPG("MlpPolicy", env, learning_starts=100, action_noise=noise, policy_kwargs=dict(net_arch=[32, 32]), seed=0)
+    actor = [p.detach().clone() for p in model.actor.parameters()]
     model.learn(300)
+    assert not all(th.equal(a, b) for a, b in zip(actor, model.actor.parameters())), "the actor did not train"
     assert model.num_timesteps == 300 and model.replay_buffer.size() == 300
     model.save(tmp_path / "ddpg")
     loaded = DDPG.load(tmp_path / "ddpg", env=env)

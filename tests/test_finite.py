@@ -14,7 +14,7 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
-from sb3_pgx.common.finite import CheckFinite, NonFiniteError
+from sb3_pgx.common.finite import CheckFinite, NonFiniteError, _bad_values
 
 NAN_ENV = '''
 import gymnasium as gym
@@ -104,13 +104,21 @@ def test_a_nan_inside_a_dict_observation_is_found():
 def test_finite_envs_pass_and_integer_or_dict_observations_are_checked_by_kind():
     from tests.envs import ToyEnv
 
-    image = CheckFinite(make_vec_env(lambda: ToyEnv(obs_kind="dict"), n_envs=2))
-    image.reset()
+    mixed = CheckFinite(make_vec_env(lambda: ToyEnv(obs_kind="dict"), n_envs=2), on_nonfinite="warn")
+    mixed.reset()
     for _ in range(30):
-        image.step(np.zeros(2, dtype=int))
-    model = PPO("MlpPolicy", CheckFinite(make_vec_env("CartPole-v1", n_envs=2)), n_steps=32, batch_size=32, n_epochs=1)
-    model.learn(64)
-    assert model.num_timesteps == 64
+        mixed.step(np.zeros(2, dtype=int))
+    assert mixed.nonfinite_counts == {"observation": 0, "reward": 0}
+    # a dict observation is bad in each sub-env where one of its float parts is; integer parts are never bad
+    vector = np.array([[0.0, 1.0], [np.nan, 1.0]], dtype=np.float32)
+    image = np.full((2, 3, 4, 4), 255, dtype=np.uint8)
+    assert _bad_values({"vector": vector, "image": image}).tolist() == [False, True]
+    speed = np.array([np.inf, 0.0])
+    assert _bad_values({"vector": vector, "image": image, "speed": speed}).tolist() == [True, True]
+    assert _bad_values(image) is None and _bad_values(np.array([[1], [2]])) is None
+    checked = CheckFinite(make_vec_env("CartPole-v1", n_envs=2), on_nonfinite="warn")
+    PPO("MlpPolicy", checked, n_steps=32, batch_size=32, n_epochs=1).learn(64)
+    assert checked.nonfinite_counts == {"observation": 0, "reward": 0}
 
 
 def test_command_line_stops_in_one_line_or_warns_and_goes_on(tmp_path: Path):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3 import PPO
+from stable_baselines3.common.distributions import StateDependentNoiseDistribution
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_pgx import PPG
@@ -296,11 +297,16 @@ def test_aux_buffer_keeps_image_dtype():
     assert model.aux_buffer.observations.dtype == np.uint8
 
 
-def test_gsde():
+def test_gsde_noise_trains_and_the_aux_phase_clones_the_gsde_policy():
     env = make_vec_env("Pendulum-v1", n_envs=2, seed=0)
     model = PPG("MlpPolicy", env, use_sde=True, sde_sample_freq=4, n_policy_iterations=2, n_aux_epochs=1, **SMALL)
-    model.learn(256)
-    assert model.logger.name_to_value["train/clone_kl"] >= 0
+    assert isinstance(model.policy.action_dist, StateDependentNoiseDistribution)
+    log_std = model.policy.log_std.detach().clone()
+    model.learn(256)  # 2 rollouts of 128 steps: one auxiliary phase
+    assert model._n_aux_phases == 1
+    clone_kl = model.logger.name_to_value["train/clone_kl"]
+    assert np.isfinite(clone_kl) and clone_kl > 0  # the phase moved the gSDE policy away from its snapshot
+    assert not th.equal(log_std, model.policy.log_std)  # gSDE's noise scales are trained
     assert all(th.isfinite(p).all() for p in model.policy.parameters())
 
 

@@ -114,7 +114,8 @@ def test_killed_training_resumes_from_its_last_checkpoint(algo: str, normalize: 
     rollout = 2 * int(CELLS[algo][1][0].split(":")[1])
     assert BUDGET <= final.num_timesteps < BUDGET + rollout
     for before, after in itertools.pairwise(folders):  # each run's checkpoints continue the count before it
-        assert checkpoint_steps(after)[:1] > checkpoint_steps(before)[-1:] or not checkpoint_steps(after)
+        if after != final_folder or checkpoint_steps(after):  # (the last run may finish before its first checkpoint)
+            assert checkpoint_steps(after)[0] > checkpoint_steps(before)[-1]
     if normalize:  # the statistics went on from the checkpoint's (fresh ones would count only the steps since)
         start = resumed_at[-1]
         at_start = statistics(folders[-2] / f"rl_model_vecnormalize_{start}_steps.pkl").obs_rms.count

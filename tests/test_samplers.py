@@ -72,17 +72,6 @@ def test_ppo_kl_trials_stored_with_the_old_parameter_name_still_convert():
     assert convert_ppo_kl(trial.params) == params
 
 
-def test_kl_terms_count_the_independent_action_distributions():
-    """The count the command line gives the samplers (SB3's get_action_dim) is the number of terms NPG's KL sums."""
-    from gymnasium import spaces
-    from stable_baselines3.common.preprocessing import get_action_dim
-
-    assert get_action_dim(spaces.Discrete(5)) == 1
-    assert get_action_dim(spaces.Box(-1, 1, shape=(6,))) == 6
-    assert get_action_dim(spaces.MultiDiscrete([3, 2, 4])) == 3
-    assert get_action_dim(spaces.MultiBinary(5)) == 5
-
-
 @pytest.mark.parametrize(("action", "expected"), [("multidiscrete", 2), ("multibinary", 3), ("box", 2), ("discrete", 1)])
 def test_command_line_tells_the_samplers_the_kl_terms(action, expected):
     """rl-zoo3 passes n_actions only for Box spaces; our command line counts the KL terms of the others, and NPG's

@@ -113,7 +113,7 @@ def test_opening_a_study_with_heartbeats_fails_its_stale_trials(tmp_path: Path) 
         reopened = optuna.create_study(storage=url, study_name="s", load_if_exists=True)
     assert [t.state for t in reopened.trials] == [optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL]
     assert isinstance(reopened._storage, JournalHeartbeatStorage)
-    assert optuna.create_study is not None and "with_heartbeats" not in optuna.create_study.__name__  # put back
+    assert "with_heartbeats" not in optuna.create_study.__name__  # put back
 
 
 @pytest.mark.filterwarnings("ignore:Heartbeat of storage is supposed to be used with Study.optimize")
