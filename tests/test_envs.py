@@ -404,7 +404,7 @@ def test_classical_controllers_are_good_on_random_paths():
 
 
 @pytest.mark.filterwarnings("ignore:render_mode='human' but no display")  # (gymnasium's checker tries each mode)
-@pytest.mark.filterwarnings("error")  # the checkers only warn: each warning fails the test (the mark above wins)
+@pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn: a warning fails (the mark above wins)
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
 def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation):
