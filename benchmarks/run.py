@@ -523,9 +523,17 @@ def stop_process(process: subprocess.Popen | RayRun) -> int:
 # The grid
 
 
-def latest_eval(active: ActiveRun) -> str:
+def latest_eval(active: ActiveRun, budget: int | None) -> str:
+    """The run's latest evaluation and, at the pace of its steps so far, about how long it has left of ``budget``
+    (no estimate without a budget given on the command line or in the study)."""
     timesteps, returns = grid.load_evaluations(grid.experiment_dir(active.folder, active.spec.algo))
-    return f"last eval @ {timesteps[-1]} steps: {returns[-1]:.1f}" if len(timesteps) else "no evaluation yet"
+    if not len(timesteps):
+        return "no evaluation yet"
+    text = f"last eval @ {timesteps[-1]} steps: {returns[-1]:.1f}"
+    if budget and 0 < timesteps[-1] < budget:
+        left = (time.monotonic() - active.started) * (budget - timesteps[-1]) / timesteps[-1]
+        text += f", about {fmt_duration(left)} left"
+    return text
 
 
 def describe_remaining(queued: list[RunSpec], running: list[ActiveRun], limit: int = 8) -> str:
@@ -638,7 +646,8 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 for active in running:
                     elapsed = fmt_duration(time.monotonic() - active.started)
                     doing = f"after-run step for {fmt_duration(time.monotonic() - active.after_started)}"
-                    log(f"running {active.spec.label()}: {elapsed}, {doing if active.after else latest_eval(active)}")
+                    budget = args.budget.get(active.spec.env, args.n_timesteps)
+                    log(f"running {active.spec.label()}: {elapsed}, {doing if active.after else latest_eval(active, budget)}")
             if stopping and not running:
                 break
             time.sleep(0.5)

@@ -172,6 +172,25 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
     assert "1 done (skipped), 0 to run" in resumed.stdout and not (logs / "tiny" / "ppg_CartPole-v1_s0").exists()
 
 
+def test_a_running_runs_progress_says_about_how_long_it_has_left(tmp_path: Path, monkeypatch) -> None:
+    import types
+
+    import numpy as np
+
+    run, grid = benchmark_module("run"), benchmark_module("grid")
+    monkeypatch.setattr(run, "time", types.SimpleNamespace(monotonic=lambda: 1100.0))  # 100 s after the start
+    spec = grid.RunSpec("ppg", "CartPole-v1", 0)
+    folder = tmp_path / spec.run_id
+    active = run.ActiveRun(spec, folder, [], None, None, "", started=1000.0)  # type: ignore[arg-type]
+    assert run.latest_eval(active, 1000) == "no evaluation yet"
+    (folder / "ppg" / "CartPole-v1_1").mkdir(parents=True)
+    np.savez(folder / "ppg" / "CartPole-v1_1" / "evaluations.npz", timesteps=[250], results=[[9.0, 11.0]])
+    # a quarter of the budget in 100 s: about 300 s to go
+    assert run.latest_eval(active, 1000) == "last eval @ 250 steps: 10.0, about 5m00s left"
+    assert run.latest_eval(active, None) == "last eval @ 250 steps: 10.0"  # (the entry's budget: not known here)
+    assert run.latest_eval(active, 250) == "last eval @ 250 steps: 10.0"  # (its last evaluation)
+
+
 def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> None:
     run = benchmark_module("run")
     args = argparse.Namespace(after_run="random_scores.py --episodes", threads=1)
