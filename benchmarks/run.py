@@ -33,6 +33,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -524,15 +525,19 @@ def stop_process(process: subprocess.Popen | RayRun) -> int:
 
 
 def latest_eval(active: ActiveRun, budget: int | None) -> str:
-    """The run's latest evaluation and, at the pace of its steps so far, about how long it has left of ``budget``
-    (no estimate without a budget given on the command line or in the study)."""
-    timesteps, returns = grid.load_evaluations(grid.experiment_dir(active.folder, active.spec.algo))
+    """The run's latest evaluation and about how long it has left of ``budget`` (the study's or ``-n``; else the
+    ``n_timesteps`` of its entry), at its pace up to that evaluation."""
+    exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
+    timesteps, returns = grid.load_evaluations(exp_dir)
     if not len(timesteps):
         return "no evaluation yet"
     text = f"last eval @ {timesteps[-1]} steps: {returns[-1]:.1f}"
-    if budget and 0 < timesteps[-1] < budget:
-        left = (time.monotonic() - active.started) * (budget - timesteps[-1]) / timesteps[-1]
-        text += f", about {fmt_duration(left)} left"
+    budget = budget or _as_int(grid.read_zoo_yaml(exp_dir, "config.yml").get("n_timesteps"))
+    if exp_dir is not None and budget and 0 < timesteps[-1] < budget:
+        since_eval = max(time.time() - (exp_dir / "evaluations.npz").stat().st_mtime, 0.0)
+        until_eval = max(time.monotonic() - active.started - since_eval, 0.0)
+        left = until_eval * (budget - timesteps[-1]) / timesteps[-1] - since_eval
+        text += f", about {fmt_duration(max(left, 0.0))} left"
     return text
 
 
@@ -569,10 +574,12 @@ def settings_changed(record: dict, spec: RunSpec, args: argparse.Namespace, extr
     return [f"{key} {recorded.get(key)!r} -> {value!r}" for key, value in current.items() if recorded.get(key) != value]
 
 
-def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> list[RunSpec]:
+def pending_runs(
+    specs: list[RunSpec], args: argparse.Namespace, extra: list[str], say: Callable[[str], None] = log
+) -> list[RunSpec]:
     """The runs without ``done.json`` in the logs and without a committed run record (``--records``, so that a
-    fresh checkout resumes a study instead of retraining it); warn about finished runs whose settings differ from
-    the requested ones."""
+    fresh checkout resumes a study instead of retraining it); warn (through ``say``) about finished runs whose
+    settings differ from the requested ones."""
     pending = []
     for spec in specs:
         folder = grid.run_dir(args.logs, args.name, spec)
@@ -581,12 +588,12 @@ def pending_runs(specs: list[RunSpec], args: argparse.Namespace, extra: list[str
         failed = grid.read_json(folder / grid.FAILED_FILE) if grid.run_status(folder) == "failed" else None
         if finished is None and args.after_run and str((failed or {}).get("problem", "")).startswith(AFTER_RUN_PROBLEM):
             # trained, but its after-run step failed again: keep the trained model rather than train it again
-            log(f"warning: {spec.label()} trained but its after-run step failed; see {folder}, delete it to retrain")
+            say(f"warning: {spec.label()} trained but its after-run step failed; see {folder}, delete it to retrain")
         elif finished is None:
             pending.append(spec)
         elif changed := settings_changed(finished, spec, args, extra):
             where = folder if grid.run_status(folder) == "done" else args.records / args.name / f"{spec.run_id}.json"
-            log(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {where} to rerun it")
+            say(f"warning: {spec.label()} is done with other settings ({'; '.join(changed)}); delete {where} to rerun it")
     return pending
 
 
@@ -703,11 +710,17 @@ def record_invocation(argv: list[str], specs: list[RunSpec], args: argparse.Name
 
 
 def dry_run(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -> None:
-    """Print each run's command; the runs the grid would skip (done in the logs or recorded) are commented out."""
-    pending = pending_runs(specs, args, extra)
+    """Print each run's command as a shell line; the runs the grid would not train (done in the logs or recorded, or
+    trained with only their after-run step to run again) and the warnings are comments."""
+    pending = pending_runs(specs, args, extra, say=lambda message: print(f"# {message}"))
     for spec in specs:
         folder = grid.run_dir(args.logs, args.name, spec)
-        prefix = "" if spec in pending else "# skip (done): "
+        if spec in pending:
+            prefix = ""
+        elif grid.run_status(folder) == "failed":  # (not pending: trained, its after-run step failed)
+            prefix = "# after-run step only: "
+        else:
+            prefix = "# skip (done): "
         command = shlex.join(train_command(spec, folder, args, extra))
         print(f"{prefix}{command} > {shlex.quote(str(folder / grid.LOG_FILE))} 2>&1")
 

@@ -173,22 +173,29 @@ def test_runner_and_report_end_to_end(tmp_path: Path) -> None:
 
 
 def test_a_running_runs_progress_says_about_how_long_it_has_left(tmp_path: Path, monkeypatch) -> None:
+    import os
     import types
 
     import numpy as np
 
     run, grid = benchmark_module("run"), benchmark_module("grid")
-    monkeypatch.setattr(run, "time", types.SimpleNamespace(monotonic=lambda: 1100.0))  # 100 s after the start
+    # 100 s after the run's start, 20 s after its evaluation at 250 steps was written
+    monkeypatch.setattr(run, "time", types.SimpleNamespace(monotonic=lambda: 1100.0, time=lambda: 5000.0))
     spec = grid.RunSpec("ppg", "CartPole-v1", 0)
     folder = tmp_path / spec.run_id
     active = run.ActiveRun(spec, folder, [], None, None, "", started=1000.0)  # type: ignore[arg-type]
     assert run.latest_eval(active, 1000) == "no evaluation yet"
-    (folder / "ppg" / "CartPole-v1_1").mkdir(parents=True)
-    np.savez(folder / "ppg" / "CartPole-v1_1" / "evaluations.npz", timesteps=[250], results=[[9.0, 11.0]])
-    # a quarter of the budget in 100 s: about 300 s to go
-    assert run.latest_eval(active, 1000) == "last eval @ 250 steps: 10.0, about 5m00s left"
-    assert run.latest_eval(active, None) == "last eval @ 250 steps: 10.0"  # (the entry's budget: not known here)
+    exp_dir = folder / "ppg" / "CartPole-v1_1"
+    exp_dir.mkdir(parents=True)
+    np.savez(exp_dir / "evaluations.npz", timesteps=[250], results=[[9.0, 11.0]])
+    os.utime(exp_dir / "evaluations.npz", (4980.0, 4980.0))
+    # 250 steps in 80 s: the 750 left take 240 s, 20 of which have passed
+    assert run.latest_eval(active, 1000) == "last eval @ 250 steps: 10.0, about 3m40s left"
     assert run.latest_eval(active, 250) == "last eval @ 250 steps: 10.0"  # (its last evaluation)
+    assert run.latest_eval(active, None) == "last eval @ 250 steps: 10.0"  # no budget known
+    (exp_dir / "CartPole-v1").mkdir()
+    (exp_dir / "CartPole-v1" / "config.yml").write_text("n_timesteps: 1000.0\n")
+    assert run.latest_eval(active, None).endswith("about 3m40s left")  # the entry's budget, from rl-zoo3's config.yml
 
 
 def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> None:
@@ -318,7 +325,11 @@ def test_runner_variant_with_hyperparameter_overrides(tmp_path: Path) -> None:
             run.parse_args([*grid_args, *bad])
 
     # a later invocation with other overrides warns instead of silently reusing the runs
-    changed = run_script("run.py", *[a if a != "k1=n_folds:1" else "k1=n_folds:2" for a in grid_args])
+    other = [a if a != "k1=n_folds:1" else "k1=n_folds:2" for a in grid_args]
+    planned = run_script("run.py", *other, "--dry-run")  # as a shell script: the warning is a comment too
+    assert all(line.startswith("# ") for line in planned.stdout.splitlines()), planned.stdout
+    assert "# warning: k1 CartPole-v1 s0 is done with other settings (params" in planned.stdout, planned.stdout
+    changed = run_script("run.py", *other)
     assert "k1 CartPole-v1 s0 is done with other settings (params" in changed.stdout, changed.stdout
 
 

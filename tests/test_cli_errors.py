@@ -4,7 +4,9 @@ program name in every usage line."""
 from __future__ import annotations
 
 import importlib.metadata
+import os
 import re
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -118,8 +120,11 @@ def test_usage_lines_use_python_m_sb3_pgx(command, tmp_path):
 def test_console_script_names_itself_sb3_pgx_everywhere(tmp_path):
     declared = [entry for entry in importlib.metadata.entry_points(group="console_scripts") if entry.name == "sb3-pgx"]
     assert [entry.value for entry in declared] == ["sb3_pgx.cli:main"]  # the installed package declares the script
-    script = Path(sysconfig.get_path("scripts")) / "sb3-pgx"
-    assert script.exists(), f"the sb3-pgx console script is not installed in {script.parent}"
+    # where pip puts scripts: the environment's folder, or the user's (pip install --user)
+    folders = [sysconfig.get_path("scripts"), sysconfig.get_path("scripts", f"{os.name}_user")]
+    found = [shutil.which("sb3-pgx", path=folder) for folder in folders]
+    assert any(found), f"the sb3-pgx console script is not installed in {' or '.join(folders)}"
+    script = next(path for path in found if path)
     outputs = []
     for args in (["--help"], ["train", "--help"], ["evaluate", "--help"]):
         result = run(*args, cwd=tmp_path, program=(str(script),))

@@ -407,7 +407,9 @@ def test_classical_controllers_are_good_on_random_paths():
 @pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn: a warning fails (the mark above wins)
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
-def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation):
+def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation, monkeypatch):
+    for variable in ("DISPLAY", "WAYLAND_DISPLAY"):  # (no window from the checker's human-mode render, whatever the desktop)
+        monkeypatch.delenv(variable, raising=False)
     gym_check_env(gym.make(env_id, observation=observation, render_mode="rgb_array").unwrapped)
     sb3_check_env(gym.make(env_id, observation=observation), warn=True)
 
