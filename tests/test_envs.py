@@ -403,7 +403,7 @@ def test_classical_controllers_are_good_on_random_paths():
 # -- checkers, rendering, bad keywords -----------------------------------------------------------------------------
 
 
-@pytest.mark.filterwarnings("ignore:render_mode='human' but no display")  # (gymnasium's checker tries each mode)
+@pytest.mark.filterwarnings("ignore:render_mode='human' but no display or")  # (gymnasium's checker tries each mode)
 @pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn: a warning fails (the mark above wins)
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
@@ -425,6 +425,27 @@ def test_render_rgb_array(env_class):
     env.close()
     with pytest.warns(UserWarning, match="render_mode"):
         assert PathFollowingEnv().render() is None
+
+
+def test_human_rendering_needs_a_display_and_an_interactive_backend(monkeypatch):
+    import matplotlib
+
+    from sb3_pgx.envs.rendering import HumanViewer, display_available
+
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.setattr(matplotlib, "get_backend", lambda: "TkAgg")
+    assert display_available()
+    monkeypatch.setattr(matplotlib, "get_backend", lambda: "agg")  # e.g. MPLBACKEND=Agg beside a display
+    assert not display_available()
+    with pytest.warns(UserWarning, match="no display or no interactive matplotlib backend"):
+        viewer = HumanViewer(fps=10)
+    viewer.show(np.zeros((4, 4, 3), dtype=np.uint8))  # shows nothing, opens no figure
+    assert viewer._figure is None
+    if sys.platform.startswith("linux"):
+        monkeypatch.setattr(matplotlib, "get_backend", lambda: "TkAgg")
+        for variable in ("DISPLAY", "WAYLAND_DISPLAY"):
+            monkeypatch.delenv(variable, raising=False)
+        assert not display_available()
 
 
 @pytest.mark.parametrize(

@@ -92,11 +92,18 @@ class SceneRenderer:
         return Polygon(world, closed=True, color="tab:orange")
 
 
+#: matplotlib's backends that draw into files or buffers, never a window
+NON_INTERACTIVE_BACKENDS = frozenset({"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"})
+
+
 def display_available() -> bool:
-    """Whether a window can be opened (on Linux: ``DISPLAY`` or ``WAYLAND_DISPLAY`` is set)."""
-    if sys.platform.startswith("linux"):
-        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    return True
+    """Whether a window can be opened: a display (on Linux ``DISPLAY`` or ``WAYLAND_DISPLAY`` is set) and an
+    interactive matplotlib backend (e.g. not ``MPLBACKEND=Agg``)."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return False
+    import matplotlib
+
+    return matplotlib.get_backend().lower() not in NON_INTERACTIVE_BACKENDS
 
 
 class HumanViewer:
@@ -111,7 +118,10 @@ class HumanViewer:
         self._figure: Any = None
         self._enabled = display_available()
         if not self._enabled:
-            warnings.warn("render_mode='human' but no display is available: frames are not shown", stacklevel=3)
+            warnings.warn(
+                "render_mode='human' but no display or no interactive matplotlib backend is available: frames are not shown",
+                stacklevel=3,
+            )
 
     def show(self, frame: NDArray[np.uint8]) -> None:
         if not self._enabled:
