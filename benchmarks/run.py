@@ -229,12 +229,23 @@ def run_params(spec: RunSpec, args: argparse.Namespace) -> list[str]:
     return [*args.params.get(spec.algo, []), *args.params.get(f"{spec.algo}@{spec.env}", [])]
 
 
+def requested_budget(spec: RunSpec, args: argparse.Namespace) -> int | None:
+    """The steps the study (``--budget``) or ``-n`` asks of the run; ``None``: its entry's ``n_timesteps``."""
+    return args.budget.get(spec.env, args.n_timesteps)
+
+
+def run_budget(spec: RunSpec, args: argparse.Namespace, config: dict[str, Any]) -> int | None:
+    """The steps the run trains for: :func:`requested_budget`, else the ``n_timesteps`` of rl-zoo3's ``config.yml``."""
+    requested = requested_budget(spec, args)
+    return requested if requested is not None else _as_int(config.get("n_timesteps"))
+
+
 def train_command(spec: RunSpec, folder: Path, args: argparse.Namespace, extra: list[str]) -> list[str]:
     """The zoo ``train`` command of one run (no ``-P``: no progress bar in a log file)."""
     algo, conf = args.variant.get(spec.algo, (spec.algo, args.conf.get(spec.algo)))
     command = [sys.executable, "-m", "sb3_pgx", "train", "--algo", algo, "--env", spec.env]
     command += ["--seed", str(spec.seed), "-f", str(folder)]
-    budget = args.budget.get(spec.env, args.n_timesteps)
+    budget = requested_budget(spec, args)
     if budget is not None:
         command += ["-n", str(budget)]
     if conf is not None:
@@ -312,7 +323,7 @@ def run_record(spec: RunSpec, command: list[str], started_at: str, args: argpars
     return {
         **spec.to_dict(),
         "run_id": spec.run_id,
-        "n_timesteps_requested": args.budget.get(spec.env, args.n_timesteps),
+        "n_timesteps_requested": requested_budget(spec, args),
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "threads": args.threads,
@@ -364,8 +375,7 @@ def reap(active: ActiveRun, args: argparse.Namespace) -> bool:
 def training_outcome(active: ActiveRun, exit_code: int, args: argparse.Namespace) -> TrainingOutcome:
     exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
     config = grid.read_zoo_yaml(exp_dir, "config.yml")
-    requested = args.budget.get(active.spec.env, args.n_timesteps)
-    n_timesteps = requested if requested is not None else _as_int(config.get("n_timesteps"))
+    n_timesteps = run_budget(active.spec, args, config)
     trained = active.trained_timesteps if isinstance(active.process, RayRun) else grid.trained_timesteps(exp_dir)
     timesteps, returns = grid.load_evaluations(exp_dir)
     problem = completion_problem(exit_code, n_timesteps, trained, len(timesteps), args.eval_freq)
@@ -524,15 +534,15 @@ def stop_process(process: subprocess.Popen | RayRun) -> int:
 # The grid
 
 
-def latest_eval(active: ActiveRun, budget: int | None) -> str:
-    """The run's latest evaluation and about how long it has left of ``budget`` (the study's or ``-n``; else the
-    ``n_timesteps`` of its entry), at its pace up to that evaluation."""
+def latest_eval(active: ActiveRun, args: argparse.Namespace) -> str:
+    """The run's latest evaluation and about how long it has left of its :func:`run_budget`, at its pace up to that
+    evaluation."""
     exp_dir = grid.experiment_dir(active.folder, active.spec.algo)
     timesteps, returns = grid.load_evaluations(exp_dir)
     if not len(timesteps):
         return "no evaluation yet"
     text = f"last eval @ {timesteps[-1]} steps: {returns[-1]:.1f}"
-    budget = budget or _as_int(grid.read_zoo_yaml(exp_dir, "config.yml").get("n_timesteps"))
+    budget = run_budget(active.spec, args, grid.read_zoo_yaml(exp_dir, "config.yml"))
     if exp_dir is not None and budget and 0 < timesteps[-1] < budget:
         since_eval = max(time.time() - (exp_dir / "evaluations.npz").stat().st_mtime, 0.0)
         until_eval = max(time.monotonic() - active.started - since_eval, 0.0)
@@ -564,7 +574,7 @@ def report_finished(record: dict, active: ActiveRun, queued: list[RunSpec], runn
 def settings_changed(record: dict, spec: RunSpec, args: argparse.Namespace, extra: list[str]) -> list[str]:
     """Settings of a finished run (its ``done.json``) that differ from this invocation's."""
     current = {
-        "n_timesteps_requested": args.budget.get(spec.env, args.n_timesteps),
+        "n_timesteps_requested": requested_budget(spec, args),
         "eval_freq": args.eval_freq,
         "eval_episodes": args.eval_episodes,
         "extra_args": extra,
@@ -653,8 +663,7 @@ def run_grid(specs: list[RunSpec], args: argparse.Namespace, extra: list[str]) -
                 for active in running:
                     elapsed = fmt_duration(time.monotonic() - active.started)
                     doing = f"after-run step for {fmt_duration(time.monotonic() - active.after_started)}"
-                    budget = args.budget.get(active.spec.env, args.n_timesteps)
-                    log(f"running {active.spec.label()}: {elapsed}, {doing if active.after else latest_eval(active, budget)}")
+                    log(f"running {active.spec.label()}: {elapsed}, {doing if active.after else latest_eval(active, args)}")
             if stopping and not running:
                 break
             time.sleep(0.5)

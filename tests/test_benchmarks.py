@@ -184,18 +184,22 @@ def test_a_running_runs_progress_says_about_how_long_it_has_left(tmp_path: Path,
     spec = grid.RunSpec("ppg", "CartPole-v1", 0)
     folder = tmp_path / spec.run_id
     active = run.ActiveRun(spec, folder, [], None, None, "", started=1000.0)  # type: ignore[arg-type]
-    assert run.latest_eval(active, 1000) == "no evaluation yet"
+
+    def budget(steps: int | None) -> argparse.Namespace:  # what the study or -n asks (None: the entry's)
+        return argparse.Namespace(budget={}, n_timesteps=steps)
+
+    assert run.latest_eval(active, budget(1000)) == "no evaluation yet"
     exp_dir = folder / "ppg" / "CartPole-v1_1"
     exp_dir.mkdir(parents=True)
     np.savez(exp_dir / "evaluations.npz", timesteps=[250], results=[[9.0, 11.0]])
     os.utime(exp_dir / "evaluations.npz", (4980.0, 4980.0))
     # 250 steps in 80 s: the 750 left take 240 s, 20 of which have passed
-    assert run.latest_eval(active, 1000) == "last eval @ 250 steps: 10.0, about 3m40s left"
-    assert run.latest_eval(active, 250) == "last eval @ 250 steps: 10.0"  # (its last evaluation)
-    assert run.latest_eval(active, None) == "last eval @ 250 steps: 10.0"  # no budget known
+    assert run.latest_eval(active, budget(1000)) == "last eval @ 250 steps: 10.0, about 3m40s left"
+    assert run.latest_eval(active, budget(250)) == "last eval @ 250 steps: 10.0"  # (its last evaluation)
+    assert run.latest_eval(active, budget(None)) == "last eval @ 250 steps: 10.0"  # no budget known
     (exp_dir / "CartPole-v1").mkdir()
     (exp_dir / "CartPole-v1" / "config.yml").write_text("n_timesteps: 1000.0\n")
-    assert run.latest_eval(active, None).endswith("about 3m40s left")  # the entry's budget, from rl-zoo3's config.yml
+    assert run.latest_eval(active, budget(None)).endswith("about 3m40s left")  # the entry's budget, from rl-zoo3's config.yml
 
 
 def test_a_failing_after_run_script_names_itself_and_its_log(tmp_path: Path) -> None:
