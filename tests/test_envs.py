@@ -42,6 +42,7 @@ from sb3_pgx.envs import (
     unicycle_step,
 )
 from sb3_pgx.envs.pid import feedback_linearization, pid_output, point_velocity
+from sb3_pgx.envs.rendering import DISPLAY_VARIABLES, HumanViewer, display_available
 
 REPO = FilePath(__file__).resolve().parents[1]
 ENV_CLASSES = [PathFollowingEnv, PathFollowingPIDEnv]
@@ -408,7 +409,7 @@ def test_classical_controllers_are_good_on_random_paths():
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
 def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation, monkeypatch):
-    for variable in ("DISPLAY", "WAYLAND_DISPLAY"):  # (no window from the checker's human-mode render, whatever the desktop)
+    for variable in DISPLAY_VARIABLES:  # (no window from the checker's human-mode render, whatever the desktop)
         monkeypatch.delenv(variable, raising=False)
     gym_check_env(gym.make(env_id, observation=observation, render_mode="rgb_array").unwrapped)
     sb3_check_env(gym.make(env_id, observation=observation), warn=True)
@@ -430,8 +431,6 @@ def test_render_rgb_array(env_class):
 def test_human_rendering_needs_a_display_and_an_interactive_backend(monkeypatch):
     import matplotlib
 
-    from sb3_pgx.envs.rendering import HumanViewer, display_available
-
     monkeypatch.setenv("DISPLAY", ":0")
     monkeypatch.setattr(matplotlib, "get_backend", lambda: "TkAgg")
     assert display_available()
@@ -443,7 +442,7 @@ def test_human_rendering_needs_a_display_and_an_interactive_backend(monkeypatch)
     assert viewer._figure is None
     if sys.platform.startswith("linux"):
         monkeypatch.setattr(matplotlib, "get_backend", lambda: "TkAgg")
-        for variable in ("DISPLAY", "WAYLAND_DISPLAY"):
+        for variable in DISPLAY_VARIABLES:
             monkeypatch.delenv(variable, raising=False)
         assert not display_available()
 

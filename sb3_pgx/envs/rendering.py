@@ -94,12 +94,14 @@ class SceneRenderer:
 
 #: matplotlib's backends that draw into files or buffers, never a window
 NON_INTERACTIVE_BACKENDS = frozenset({"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"})
+#: on Linux, a window needs one of these environment variables (X11, Wayland)
+DISPLAY_VARIABLES = ("DISPLAY", "WAYLAND_DISPLAY")
 
 
 def display_available() -> bool:
     """Whether a window can be opened: a display (on Linux ``DISPLAY`` or ``WAYLAND_DISPLAY`` is set) and an
     interactive matplotlib backend (e.g. not ``MPLBACKEND=Agg``)."""
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    if sys.platform.startswith("linux") and not any(os.environ.get(variable) for variable in DISPLAY_VARIABLES):
         return False
     import matplotlib
 
