@@ -6,7 +6,12 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import pytest
 from gymnasium import spaces
+
+#: gymnasium's and SB3's env checkers only warn about much of what they find (an observation outside its space, a
+#: NaN reward): with this mark each such warning fails the test
+CHECKER_WARNINGS_FAIL = pytest.mark.filterwarnings("error::UserWarning")
 
 ACTION_SPACES: dict[str, spaces.Space] = {
     "discrete": spaces.Discrete(3),

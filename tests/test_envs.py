@@ -43,6 +43,7 @@ from sb3_pgx.envs import (
 )
 from sb3_pgx.envs.pid import feedback_linearization, pid_output, point_velocity
 from sb3_pgx.envs.rendering import DISPLAY_VARIABLES, HumanViewer, display_available
+from tests.envs import CHECKER_WARNINGS_FAIL
 
 REPO = FilePath(__file__).resolve().parents[1]
 ENV_CLASSES = [PathFollowingEnv, PathFollowingPIDEnv]
@@ -405,7 +406,7 @@ def test_classical_controllers_are_good_on_random_paths():
 
 
 @pytest.mark.filterwarnings("ignore:render_mode='human' but no display or")  # (gymnasium's checker tries each mode)
-@pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn: a warning fails (the mark above wins)
+@CHECKER_WARNINGS_FAIL  # (the mark above wins over it)
 @pytest.mark.parametrize("env_id", ["PathFollowing-v0", "PathFollowingPID-v0"])
 @pytest.mark.parametrize("observation", ["target", "rich"])
 def test_gymnasium_and_sb3_env_checkers_pass(env_id, observation, monkeypatch):

@@ -32,6 +32,7 @@ from sb3_pgx.envs.disturbances import make_disturbances
 from sb3_pgx.envs.mujoco_robot import WHEEL_BASE, MujocoDifferentialDrive
 from sb3_pgx.envs.pid import MUJOCO_TUNED_GAINS
 from sb3_pgx.envs.rewards import guidance_direction
+from tests.envs import CHECKER_WARNINGS_FAIL
 
 
 def rollout(env: gym.Env, policy, seed: int) -> tuple[np.ndarray, list[dict]]:
@@ -400,7 +401,7 @@ def test_leaving_the_bound_under_tracking_costs_more_than_staying():
         (PathFollowingPIDEnv, {"n_obstacles": 2, "observation": "rich", "reward": "tracking"}),
     ],
 )
-@pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn about what they find: a warning fails
+@CHECKER_WARNINGS_FAIL
 def test_options_pass_gymnasiums_and_sb3s_env_checkers(cls, keywords):
     gym_check_env(cls(**keywords), skip_render_check=True)
     sb3_check_env(cls(**keywords), warn=False)
@@ -436,7 +437,7 @@ def test_the_mujoco_robot_drives_close_to_the_unicycle_but_not_exactly():
     assert WHEEL_BASE == 0.3
 
 
-@pytest.mark.filterwarnings("error::UserWarning")  # the checkers only warn about what they find: a warning fails
+@CHECKER_WARNINGS_FAIL
 def test_pathfollowing_mujoco_passes_the_checkers_and_its_controllers_complete_paths():
     env = gym.make("PathFollowingMujoco-v0", observation="rich")
     assert env.unwrapped.robot == "mujoco" and env.unwrapped.tuned_gains == MUJOCO_TUNED_GAINS
